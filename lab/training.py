@@ -6,18 +6,27 @@ newest checkpoint: the logs are cut back to that step (:meth:`lab.run_folder.Run
 later rows are moved to ``discarded/``, nothing is deleted) and learning goes on with the step
 count where the checkpoint left it. The env itself is not part of a checkpoint: a resumed run
 starts a fresh lap, seeded from the run's ``resume`` stream (:mod:`lab.seeding`).
+
+A run with its final model has finished: resuming it changes nothing (``TrainResult.complete``).
+Giving it a larger budget (``--set budget.timesteps=N`` or ``budget.laps=N``, the only keys a
+resume accepts, like rl-zoo3's ``--trained-agent``) extends it: the final model becomes the
+checkpoint of its step count, the new budget is written to ``config.yaml`` (the old file goes to
+``discarded/``) and the run continues as a killed one would.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 
+from icarus.atomic import atomic_write_text
 from icarus.errors import UserError
 from lab import seeding
 from lab.callbacks import (
@@ -31,7 +40,7 @@ from lab.callbacks import (
 from lab.evaluation import load_agent
 from lab.experiment import ExperimentConfig, load_experiment_config
 from lab.run_folder import RunFolder
-from lab.trajectory_log import TrajectoryState, TrajectoryWriter
+from lab.trajectory_log import TrajectoryState, TrajectoryWriter, read_trajectory
 
 
 @dataclass(frozen=True)
@@ -41,6 +50,12 @@ class TrainResult:
     num_timesteps: int
     laps: int
     wall_time_s: float
+    #: True when a resume found the run already at its budget and changed nothing
+    complete: bool = False
+
+
+#: the keys ``resume`` lets ``--set`` change: a run's budget, to extend it
+EXTENDABLE_KEYS = ("budget.timesteps", "budget.laps")
 
 
 def train(
@@ -76,15 +91,67 @@ def _free_folder(folder: Path) -> Path:
     return candidate
 
 
-def resume(run_dir: Path, *, progress: bool = True, stream=None) -> TrainResult:
-    """Continue the run in ``run_dir`` from its newest checkpoint (from scratch if it has none)."""
+def resume(
+    run_dir: Path, overrides: list[str] | tuple[str, ...] = (), *, progress: bool = True, stream=None
+) -> TrainResult:
+    """Continue the run in ``run_dir`` from its newest checkpoint (from scratch if it has none).
+
+    :param overrides: ``budget.timesteps=N`` or ``budget.laps=N`` (see :data:`EXTENDABLE_KEYS`) to
+        extend the run to a new budget; any other key is refused.
+    :return: with ``complete=True`` and nothing changed when the run already has its final model
+        and has reached the (new) budget.
+    """
     run = RunFolder(run_dir)
     if not run.is_run():
         raise UserError(f"{run.path} is not a run folder (no {run.CONFIG})")
-    config = load_experiment_config(run.config)
-    found = run.latest_checkpoint(config.algorithm.file_suffix)
+    overrides = list(overrides)
+    keys = [item.partition("=")[0].strip() for item in overrides]
+    refused = [key for key in keys if key not in EXTENDABLE_KEYS]
+    if refused:
+        raise UserError(
+            "--resume RUN takes no CONFIG, --seed, --out or --set: the run keeps its own config "
+            f"(--set {refused[0]} refused; only --set budget.timesteps=N or budget.laps=N extends it)"
+        )
+    # A switch between the two budget kinds: the other one is dropped (a budget is exactly one of them).
+    if "budget.laps" in keys and "budget.timesteps" not in keys:
+        overrides.append("budget.timesteps=null")
+    elif "budget.timesteps" in keys and "budget.laps" not in keys:
+        overrides.append("budget.laps=null")
+    config = load_experiment_config(run.config, overrides if keys else ())
+    suffix = config.algorithm.file_suffix
+    final = run.model(suffix)
+    if final.exists():
+        steps, laps = _logged_progress(run)
+        budget = config.budget
+        if (steps >= budget.timesteps) if budget.timesteps is not None else (laps >= budget.laps):
+            return TrainResult(run.path, final, steps, laps, 0.0, complete=True)
+        # Extending a finished run: its final model is the checkpoint of its last step from now on.
+        checkpoint = run.checkpoint(steps, suffix)
+        checkpoint.parent.mkdir(parents=True, exist_ok=True)
+        target = run.discarded / f"model-final-at-step-{steps}{suffix}" if checkpoint.exists() else checkpoint
+        target.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(final, target)
+    if keys:
+        # The new budget is the run's from now on; the previous config is kept aside.
+        previous = run.config.read_text(encoding="utf-8")
+        atomic_write_text(
+            run.discarded / f"config-before-extension-{len(list(run.discarded.glob('config-*')))}.yaml", previous
+        )
+        atomic_write_text(run.config, config.to_yaml())
+    found = run.latest_checkpoint(suffix)
     state = run.truncate_to_step(found[0] if found else 0)
     return _run(config, run, start=(found, state), progress=progress, extra_callbacks=None, stream=stream)
+
+
+def _logged_progress(run: RunFolder) -> tuple[int, int]:
+    """(steps, finished laps) of a finished run, from its trajectory log (one row per real step)."""
+    if not run.trajectory.exists() or run.trajectory.stat().st_size == 0:
+        return 0, 0
+    columns = read_trajectory(run.trajectory)
+    if len(columns.get("step", ())) == 0:
+        return 0, 0
+    laps = int(np.sum((columns["terminated"] + columns["truncated"]) > 0))
+    return int(columns["step"][-1]), laps
 
 
 def _run(config: ExperimentConfig, run: RunFolder, *, start, progress, extra_callbacks, stream) -> TrainResult:

@@ -11,7 +11,10 @@ examples:
   icarus train configs/accel.yaml
   icarus train configs/accel_bias.yaml --seed 3 --out runs/bias-3
   icarus train configs/accel.yaml --set agent.alpha=0.3 --set budget.laps=10
-  icarus train --resume runs/accel          # continue from the newest checkpoint
+  icarus train --resume runs/accel-0        # continue a killed run from its newest checkpoint
+  icarus train --resume runs/accel-0 --set budget.laps=20   # extend a run to a larger budget
+
+A resume of a run that has reached its budget says so and changes nothing (exit status 0).
 """
 
 
@@ -38,7 +41,13 @@ def add_parser(subparsers) -> None:
         metavar="KEY=VALUE",
         help="override one config value, e.g. agent.alpha=0.3 (repeatable)",
     )
-    parser.add_argument("--resume", type=Path, metavar="RUN", help="continue RUN from its newest checkpoint")
+    parser.add_argument(
+        "--resume",
+        type=Path,
+        metavar="RUN",
+        help="continue RUN from its newest checkpoint; with --set budget.timesteps=N or budget.laps=N, "
+        "extend it to that budget",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar or progress lines")
     parser.set_defaults(func=run)
 
@@ -49,9 +58,16 @@ def run(args: argparse.Namespace) -> int:
     from lab.training import resume, train
 
     if args.resume is not None:
-        if args.config is not None or args.overrides or args.seed is not None or args.out is not None:
+        if args.config is not None or args.seed is not None or args.out is not None:
             raise UserError("--resume RUN takes no CONFIG, --seed, --out or --set: the run keeps its own config")
-        result = resume(args.resume, progress=not args.no_progress)
+        result = resume(args.resume, args.overrides, progress=not args.no_progress)
+        if result.complete:
+            print(
+                f"{result.run_dir} is complete ({result.num_timesteps} steps, {result.laps} laps, its budget "
+                f"reached); nothing changed. Extend it with --set budget.timesteps=N or --set budget.laps=N",
+                file=sys.stdout,
+            )
+            return 0
     else:
         if args.config is None:
             raise UserError("train needs a CONFIG file (or --resume RUN)")

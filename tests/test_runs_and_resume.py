@@ -1,0 +1,95 @@
+"""Issue 11, "Runs and resume": a finished run stays finished, a resume extends a budget, default
+folders carry the seed, default configs are found from any directory, default discretisers."""
+
+import numpy as np
+import pytest
+
+from lab.cli import main
+from lab.trajectory_log import read_trajectory
+
+CONFIG = """\
+name: resumable
+env: {{id: pharos-accel-v0, config: {{}}}}
+agent:
+  algorithm: icarus
+  alpha: 0.5
+  discretizer:
+    speed: [0, 10, 20, 30, 40, 50, 58.75, 63.75, 66, 71.25, 80, 100, 121]
+budget: {budget}
+seed: 3
+output: {{checkpoint_interval: 100, plot: false}}
+"""
+
+
+def config_file(tmp_path, budget="{timesteps: 300}"):
+    path = tmp_path / "exp.yaml"
+    path.write_text(CONFIG.format(budget=budget))
+    return path
+
+
+def snapshot(run):
+    return {p.relative_to(run): p.read_bytes() for p in sorted(run.rglob("*")) if p.is_file()}
+
+
+def test_resume_of_a_finished_run_says_complete_and_changes_nothing(tmp_path, capsys):
+    run = tmp_path / "run"
+    assert main(["train", str(config_file(tmp_path)), "--out", str(run), "--no-progress"]) == 0
+    before = snapshot(run)
+    capsys.readouterr()
+    assert main(["train", "--resume", str(run), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "is complete (300 steps" in out and "nothing changed" in out
+    assert snapshot(run) == before  # no rewind, nothing moved to discarded/
+    # A smaller budget than the run has is complete too.
+    assert main(["train", "--resume", str(run), "--set", "budget.timesteps=200", "--no-progress"]) == 0
+    assert snapshot(run) == before
+
+
+def test_resume_with_a_larger_step_budget_extends_a_finished_run(tmp_path):
+    from icarus import Icarus
+    from lab.experiment import load_experiment_config
+
+    run = tmp_path / "run"
+    assert main(["train", str(config_file(tmp_path)), "--out", str(run), "--no-progress"]) == 0
+    old_q = Icarus.load(run / "model.npz").q_table.values.copy()
+    assert main(["train", "--resume", str(run), "--set", "budget.timesteps=550", "--no-progress"]) == 0
+    assert read_trajectory(run)["step"].tolist() == list(range(1, 551))  # one history, continued
+    agent = Icarus.load(run / "model.npz")
+    assert agent.num_timesteps == 550
+    assert not np.array_equal(agent.q_table.values, old_q)  # it learned on from where it stopped
+    assert load_experiment_config(run / "config.yaml").budget.timesteps == 550
+    assert (run / "checkpoints" / "model_300_steps.npz").exists()
+    # The old config is kept aside, not deleted.
+    assert "timesteps: 300" in next((run / "discarded").glob("config-*.yaml")).read_text()
+
+
+def test_resume_with_a_lap_budget_extends_a_lap_run(tmp_path):
+    run = tmp_path / "run"
+    path = config_file(tmp_path, budget="{laps: 1}")
+    assert main(["train", str(path), "--out", str(run), "--no-progress"]) == 0
+    assert main(["train", "--resume", str(run), "--set", "budget.laps=2", "--no-progress"]) == 0
+    columns = read_trajectory(run)
+    assert int((columns["terminated"] + columns["truncated"]).sum()) == 2
+    assert columns["step"].tolist() == list(range(1, len(columns["step"]) + 1))
+
+
+def test_resume_refuses_other_keys_with_the_usual_message(tmp_path, capsys):
+    run = tmp_path / "run"
+    assert main(["train", str(config_file(tmp_path)), "--out", str(run), "--no-progress"]) == 0
+    before = snapshot(run)
+    capsys.readouterr()
+    assert main(["train", "--resume", str(run), "--set", "agent.alpha=0.3"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("icarus: error: --resume RUN takes no CONFIG, --seed, --out or --set: the run keeps its own")
+    assert "agent.alpha" in err and err.count("\n") == 1
+    assert snapshot(run) == before
+
+
+@pytest.mark.parametrize("budget", ["budget.timesteps=0", "budget.laps=-1"])
+def test_resume_checks_the_new_budget(tmp_path, capsys, budget):
+    run = tmp_path / "run"
+    assert main(["train", str(config_file(tmp_path)), "--out", str(run), "--no-progress"]) == 0
+    before = snapshot(run)
+    assert main(["train", "--resume", str(run), "--set", budget]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    assert snapshot(run) == before
