@@ -21,5 +21,5 @@ budget:
   laps: 8                         # 28,000 ft: several laps past the paper's settling distances
 seed: 0
 output:
-  folder: runs/{name}
+  folder: "runs/{name}-{seed}"     # runs/accel-0 for seed 0
   checkpoint_interval: 500

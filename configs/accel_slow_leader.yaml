@@ -20,5 +20,5 @@ budget:
   timesteps: 20000                # ~156 laps; early laps end in collisions while it learns to follow
 seed: 0
 output:
-  folder: runs/{name}
+  folder: "runs/{name}-{seed}"
   checkpoint_interval: 2000

@@ -13,7 +13,7 @@ One file describes one experiment::
     budget: {laps: 6}                # or {timesteps: 20000}
     seed: 0
     evaluation: {interval: 0, episodes: 1}
-    output: {folder: runs/accel, checkpoint_interval: 2000}
+    output: {folder: 'runs/{name}-{seed}', checkpoint_interval: 2000}
 
 Validation happens on load, all of it: an unknown key, a wrong type or an out-of-range value is a
 :class:`~icarus.errors.ConfigError` naming the file and the key path (``agent.alpha``). The env's
@@ -84,7 +84,10 @@ class EvaluationSection(StrictModel):
 
 
 class OutputSection(StrictModel):
-    folder: str = Field("runs/{name}", description="run folder; {name} and {seed} are filled in")
+    folder: str = Field(
+        "runs/{name}-{seed}",
+        description="run folder; {name} and {seed} are filled in (the seed in the name, so runs/accel-3 is seed 3)",
+    )
     checkpoint_interval: int = Field(
         2000, ge=0, description="real steps between checkpoints; 0 keeps only the final model"
     )

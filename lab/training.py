@@ -69,7 +69,7 @@ def train(
     """Train from scratch into ``run_dir``.
 
     Without ``run_dir`` the config's ``output.folder`` is used, numbered like rl-zoo3's log
-    folders when it is taken (``runs/accel``, ``runs/accel_2``, ...); an explicit ``run_dir`` that
+    folders when it is taken (``runs/accel-0``, ``runs/accel-0_2``, ...); an explicit ``run_dir`` that
     already holds files is refused, so nothing is ever overwritten. ``extra_callbacks`` (SB3
     callbacks) run after the run-folder ones, e.g. to watch or stop a run from a library caller.
     """

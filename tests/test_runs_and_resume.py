@@ -93,3 +93,13 @@ def test_resume_checks_the_new_budget(tmp_path, capsys, budget):
     assert main(["train", "--resume", str(run), "--set", budget]) == 2
     assert capsys.readouterr().err.count("\n") == 1
     assert snapshot(run) == before
+
+
+def test_default_run_folders_carry_the_seed_and_are_numbered_when_taken(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    path = config_file(tmp_path, budget="{timesteps: 50}")
+    assert main(["train", str(path), "--seed", "7", "--no-progress"]) == 0
+    assert main(["train", str(path), "--seed", "7", "--no-progress"]) == 0
+    assert (tmp_path / "runs" / "resumable-7" / "model.npz").exists()
+    assert (tmp_path / "runs" / "resumable-7_2" / "model.npz").exists()
+    assert "seed: 7" in (tmp_path / "runs" / "resumable-7" / "config.yaml").read_text()

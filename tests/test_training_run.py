@@ -198,7 +198,7 @@ def test_default_run_folders_are_numbered_not_overwritten(tmp_path, monkeypatch)
     config = load_experiment_config(path)
     first = train(config, progress=False)
     second = train(config, progress=False)
-    assert first.run_dir == Path("runs/runfolder") and second.run_dir == Path("runs/runfolder_2")
+    assert first.run_dir == Path("runs/runfolder-3") and second.run_dir == Path("runs/runfolder-3_2")
     assert (first.run_dir / "model.npz").exists() and (second.run_dir / "model.npz").exists()
 
 

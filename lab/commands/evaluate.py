@@ -8,9 +8,9 @@ from pathlib import Path
 
 EXAMPLES = """\
 examples:
-  icarus evaluate runs/accel
-  icarus evaluate runs/accel/checkpoints/model_4000_steps.npz --episodes 5
-  icarus evaluate runs/accel --video videos/accel      # one animated GIF per episode
+  icarus evaluate runs/accel-0
+  icarus evaluate runs/accel-0/checkpoints/model_4000_steps.npz --episodes 5
+  icarus evaluate runs/accel-0 --video videos/accel      # one animated GIF per episode
 """
 
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 EXAMPLES = """\
 examples:
-  icarus plot runs/accel
-  icarus plot runs/accel --out figure4.png
+  icarus plot runs/accel-0
+  icarus plot runs/accel-0 --out figure4.png
 """
 
 
