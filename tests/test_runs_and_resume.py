@@ -103,3 +103,20 @@ def test_default_run_folders_carry_the_seed_and_are_numbered_when_taken(tmp_path
     assert (tmp_path / "runs" / "resumable-7" / "model.npz").exists()
     assert (tmp_path / "runs" / "resumable-7_2" / "model.npz").exists()
     assert "seed: 7" in (tmp_path / "runs" / "resumable-7" / "config.yaml").read_text()
+
+
+def test_reproduce_finds_its_default_config_from_another_directory(tmp_path, monkeypatch, capsys):
+    from lab.shipped import shipped_config
+
+    monkeypatch.chdir(tmp_path)  # no configs/ here
+    assert shipped_config("reproduce.yaml").is_file()
+    out = tmp_path / "out"
+    assert main(["reproduce", "--runs", "1", "--workers", "1", "--out", str(out)]) == 0, capsys.readouterr().err
+    assert (out / "table.md").is_file() and (out / "summary.json").is_file()
+
+
+def test_a_missing_shipped_config_is_one_line(tmp_path):
+    from lab.shipped import shipped_config
+
+    with pytest.raises(FileNotFoundError, match="nothing.yaml: not among the package's configs"):
+        shipped_config("nothing.yaml")

@@ -13,7 +13,8 @@ examples:
       --set settling.min_stretch_ft=3500
 """
 
-DEFAULT_CONFIG = Path("configs/reproduce.yaml")
+#: the default config, shipped with the package (lab.shipped): found from any working directory
+DEFAULT_CONFIG = "reproduce.yaml"
 
 
 def add_parser(subparsers) -> None:
@@ -30,7 +31,9 @@ def add_parser(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
-        "--config", type=Path, default=DEFAULT_CONFIG, help="reproduction config (default: %(default)s)"
+        "--config",
+        type=Path,
+        help=f"reproduction config (default: the package's configs/{DEFAULT_CONFIG}, from any directory)",
     )
     parser.add_argument("--runs", type=int, help="runs per condition (default: the config's, 12)")
     parser.add_argument(
@@ -63,6 +66,13 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--runs must be at least 1, got {args.runs}")
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
+    if args.config is None:
+        from lab.shipped import shipped_config
+
+        try:
+            args.config = shipped_config(DEFAULT_CONFIG)
+        except FileNotFoundError as error:
+            raise UserError(str(error)) from None
     config, base = load_reproduce_config(args.config, args.overrides)
     updates = {k: v for k, v in {"runs": args.runs, "workers": args.workers}.items() if v is not None}
     config = config.model_copy(update=updates)
