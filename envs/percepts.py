@@ -113,3 +113,64 @@ class PerceptObservation(ObservationType):
             else:
                 values[f"gap_ahead_{side}"] = values[f"gap_behind_{side}"] = 0.0
         return values
+
+
+# Default bins ------------------------------------------------------------------------------------
+# What Icarus uses on these envs when its config gives no discretizer (``agent: {algorithm: icarus}``):
+# the bins of the shipped configs, so a bare config learns as the documented ones do.
+
+ACCEL_SPEED_BINS = {"low": -1.25, "high": 121.25, "bins": 49}
+"""configs/accel.yaml: speeds from rest are multiples of 2.5 ft/s (5 ft/s^2 for 0.5 s); one bin per
+reachable speed, centred on it, so 65 ft/s (the best below the 66 ft/s limit) and 67.5 ft/s differ."""
+
+MULTILANE_SPEED_BINS = [0, 10, 20, 30, 40, 50, 58.75, 63.75, 66, 71.25, 80, 100, 121]
+"""configs/icarus_multilane.yaml and configs/multilane_subsumption.yaml: coarse below the zombies'
+40/50 ft/s, fine around the 66 ft/s limit; 12 bins keep the multi-lane table small."""
+
+CLOSING_SPEED_BINS = [-100, -10, -2.5, 2.5, 10, 100]
+"""configs/accel_slow_leader.yaml: opening fast/slowly, about equal (within one 2.5 ft/s step), closing."""
+
+GAP_AHEAD_EDGES_FT = (0, 25, 50, 100, 200, 350)
+"""configs/accel.yaml's gap edges below the sensor range; a last bin holds "nothing in range"."""
+
+SIDE_GAP_AHEAD_EDGES_FT = (0, 0.5, 50, 200)
+SIDE_GAP_BEHIND_EDGES_FT = (0, 0.5, 30)
+"""configs/icarus_multilane.yaml: 0 (no lane, or a car alongside) is its own bin."""
+
+
+def _below_range(edges, sensor_range_ft: float) -> list[float]:
+    return [float(e) for e in edges if e < sensor_range_ft - 0.1]
+
+
+def default_discretizer(
+    percepts, *, sensor_range_ft: float = 500.0, lanes_count: int = 1, multilane: bool = False
+) -> dict[str, list[float] | dict[str, float]]:
+    """Icarus' default bins for these percepts (a discretizer mapping, ``icarus.interface``).
+
+    Per percept (the shipped configs' bins, for the default 500 ft sensor range):
+
+    * ``speed``: ``ACCEL_SPEED_BINS`` (49 bins of 2.5 ft/s) on the one-lane task,
+      ``MULTILANE_SPEED_BINS`` (12 bins) with ``multilane``;
+    * ``gap_ahead``: ``[0, 25, 50, 100, 200, 350, R - 0.1, R + 1]`` for sensor range ``R``
+      (the edges below ``R``; the last bin is "nothing in range", which reads ``R``);
+    * ``closing_speed``: ``CLOSING_SPEED_BINS``;
+    * ``lane_index``: one bin per lane (edges at -0.5, 0.5, ...);
+    * ``gap_ahead_left``/``_right``: ``[0, 0.5, 50, 200, R + 1]``; ``gap_behind_left``/``_right``:
+      ``[0, 0.5, 30, R + 1]``;
+    * ``lane_change_active``: not discretised (left out, as in the shipped configs: a lane
+      change lasts about three decisions and the lane gaps already show it).
+    """
+    r = float(sensor_range_ft)
+    side_ahead = [*_below_range(SIDE_GAP_AHEAD_EDGES_FT, r), r + 1]
+    side_behind = [*_below_range(SIDE_GAP_BEHIND_EDGES_FT, r), r + 1]
+    table: dict[str, list[float] | dict[str, float]] = {
+        "speed": list(MULTILANE_SPEED_BINS) if multilane else dict(ACCEL_SPEED_BINS),
+        "gap_ahead": [*_below_range(GAP_AHEAD_EDGES_FT, r), r - 0.1, r + 1],
+        "closing_speed": list(CLOSING_SPEED_BINS),
+        "lane_index": [i - 0.5 for i in range(int(lanes_count) + 1)],
+        "gap_ahead_left": side_ahead,
+        "gap_ahead_right": list(side_ahead),
+        "gap_behind_left": side_behind,
+        "gap_behind_right": list(side_behind),
+    }
+    return {name: table[name] for name in percepts if name in table}

@@ -18,7 +18,7 @@ from envs.command_action import RobotCommandAction
 from envs.commands import ACCELERATIONS_FTPS2, decode_command, encode_command
 from envs.config_validation import merged, validated
 from envs.env_config import PharosConfig
-from envs.percepts import PerceptObservation
+from envs.percepts import PerceptObservation, default_discretizer
 from envs.quoting import shown
 from envs.rewards import REWARD_TERMS, delayed_reward_terms, weighted_delayed_reward
 from envs.robot_vehicle import RobotVehicle
@@ -97,6 +97,17 @@ class PharosEnv(AbstractEnv):
     def percept_names(self) -> tuple[str, ...]:
         """Names of the observation's components, in order; [0] "speed" (ft/s), [1] "gap_ahead" (ft)."""
         return self.observation_type.names
+
+    @property
+    def default_discretizer(self) -> dict:
+        """Icarus' bins for these percepts when its config names none (``envs.percepts.default_discretizer``:
+        the shipped configs' bins, the gaps' cut at this env's sensor range)."""
+        return default_discretizer(
+            self.percept_names,
+            sensor_range_ft=float(self.settings.sensor_range_ft),
+            lanes_count=self.lanes_count,
+            multilane=self.LATERAL,
+        )
 
     # Task facts that measuring code (settling, evaluation, plots) reads instead of parsing config.
     @property

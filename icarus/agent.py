@@ -47,7 +47,8 @@ class Icarus(SB3Surface):
     which validates them (one set of bounds for direct calls and experiment files).
 
     :param env: a gymnasium env or SB3 ``VecEnv`` with a ``Discrete`` action space and ``Discrete``
-        or 1-D ``Box`` observations (the latter need ``discretizer``); None only inside ``load``
+        or 1-D ``Box`` observations (the latter need ``discretizer`` unless the env has a
+        ``default_discretizer``, as the Pharos/R envs do); None only inside ``load``
     :param alpha: learning rate of every Q update, in (0, 1]
     :param gamma: discount factor, in [0, 1]
     :param epsilon: probability of a uniformly random action (the paper's 10%)
@@ -56,7 +57,8 @@ class Icarus(SB3Surface):
     :param delta: queueing threshold of Figure 1 step 3.6
     :param model: ``"deterministic"`` (the paper's) or ``"counts"`` world model
     :param bias_from_past_experience: section 4's bias in states where nothing is known
-    :param discretizer: percept name -> bin edges or ``{low, high, bins}``, for ``Box`` observations
+    :param discretizer: percept name -> bin edges or ``{low, high, bins}``, for ``Box`` observations;
+        None: the env's ``default_discretizer`` (``envs.percepts.default_discretizer`` for Pharos/R)
     :param seed: seed of the agent's generators and of the env's first reset; None: fresh entropy
     :param verbose: SB3's verbosity (0 silent, 1 the logger's table on stdout)
     :param tensorboard_log: folder for TensorBoard event files (SB3's; needs the tensorboard package)
@@ -103,13 +105,24 @@ class Icarus(SB3Surface):
 
     @classmethod
     def from_spaces(
-        cls, observation_space, action_space, *, percept_names=None, seed: int | None = None, **hyperparameters
+        cls,
+        observation_space,
+        action_space,
+        *,
+        percept_names=None,
+        default_discretizer: Mapping[str, BinSpec] | None = None,
+        seed: int | None = None,
+        **hyperparameters,
     ) -> Icarus:
         """An agent with no env, driven from outside through :meth:`act` and :meth:`observe` (a
-        subsumption module); ``set_env`` gives it one to ``learn`` on."""
+        subsumption module); ``set_env`` gives it one to ``learn`` on. ``default_discretizer`` (an
+        env's, ``envs.percepts.default_discretizer``) serves when ``discretizer`` is not given."""
         settings = check_arguments(IcarusConfig, hyperparameters)
         interface = EnvironmentInterface(
-            observation_space, action_space, percept_names=percept_names, discretizer=settings.discretizer
+            observation_space,
+            action_space,
+            percept_names=percept_names,
+            discretizer=settings.discretizer or default_discretizer,
         )
         agent = cls.__new__(cls)
         agent._setup(interface, settings, check_seed(seed))

@@ -26,9 +26,10 @@ taken in the environment's percept order, the first one most significant (row-ma
 * Actions: a ``Discrete(n, start=s)`` space; action index ``i`` in ``0..n-1`` is the env action
   ``s + i``.
 * ``Discrete(n, start=s)`` observations are table indices directly (``obs - s``).
-* 1-D ``Box`` observations go through a :class:`Discretizer` with the bins given in config;
-  percept names come from the env's ``percept_names`` when present, else the dimensions are named
-  ``"0"``, ``"1"``, ...
+* 1-D ``Box`` observations go through a :class:`Discretizer` with the bins given in config, or,
+  when the config gives none, the env's own ``default_discretizer`` mapping (the Pharos/R envs
+  have one: ``envs.percepts.default_discretizer``); percept names come from the env's
+  ``percept_names`` when present, else the dimensions are named ``"0"``, ``"1"``, ...
 """
 
 from __future__ import annotations
@@ -150,6 +151,12 @@ def percept_names_of(env) -> tuple[str, ...] | None:
     return None if names is None else tuple(str(n) for n in names)
 
 
+def default_discretizer_of(env) -> dict[str, BinSpec] | None:
+    """The env's ``default_discretizer`` (through wrappers and VecEnvs), or None if it has none."""
+    bins = env_attribute(env, "default_discretizer")
+    return dict(bins) if isinstance(bins, Mapping) and bins else None
+
+
 class EnvironmentInterface:
     """State encoding and action decoding for one observation/action space pair.
 
@@ -207,6 +214,10 @@ class EnvironmentInterface:
 
     @classmethod
     def from_env(cls, env, discretizer: Mapping[str, BinSpec] | None = None) -> EnvironmentInterface:
+        """The interface for ``env``'s spaces; without ``discretizer``, a ``Box`` env's own
+        ``default_discretizer`` (the Pharos/R envs have one: ``envs.percepts.default_discretizer``)."""
+        if not discretizer and isinstance(env.observation_space, spaces.Box):
+            discretizer = default_discretizer_of(env)
         return cls(
             env.observation_space,
             env.action_space,

@@ -27,7 +27,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 
 from icarus.atomic import atomic_write_text
-from icarus.errors import UserError
+from icarus.errors import ConfigError, UserError
 from lab import seeding
 from lab.callbacks import (
     CheckpointCallback,
@@ -79,8 +79,31 @@ def train(
             f"run folder {run.path} already exists and is not empty; "
             f"continue it with 'icarus train --resume {run.path}' or choose another --out"
         )
+    _check_agent_fits_env(config)
     run.create(config.to_yaml())
     return _run(config, run, start=None, progress=progress, extra_callbacks=extra_callbacks, stream=stream)
+
+
+def _check_agent_fits_env(config: ExperimentConfig) -> None:
+    """Build the agent once on a throw-away env, so that an agent that cannot drive the env (Icarus
+    on a ``Box`` env with no discretizer and no ``default_discretizer``) is a one-line config error
+    before any run folder exists."""
+    env = config.make_env()
+    try:
+        _build(config, env)
+    finally:
+        env.close()
+
+
+def _build(config: ExperimentConfig, env):
+    """``algorithm.build``, its ``ValueError`` (spaces the agent cannot use) as a ConfigError."""
+    try:
+        return config.algorithm.build(config.agent_config, env, config.seed)
+    except UserError:
+        raise
+    except ValueError as error:
+        key = "agent.discretizer" if "discretizer" in str(error) else "agent"
+        raise ConfigError(f"{error} (env {config.env.id})", key=key, source=config._source) from None
 
 
 def _free_folder(folder: Path) -> Path:
@@ -172,7 +195,7 @@ def _run(config: ExperimentConfig, run: RunFolder, *, start, progress, extra_cal
             # at the step reached, so a resumed run is reproducible too.
             env.reset(seed=seeding.lap_seed(config.seed, "resume", int(agent.num_timesteps)))
         else:
-            agent = algorithm.build(config.agent_config, env, config.seed)
+            agent = _build(config, env)
         done_steps = agent.num_timesteps if found is not None else 0
         writer = TrajectoryWriter(run.trajectory, state)
         callbacks: list[BaseCallback] = [TrajectoryCallback(writer)]

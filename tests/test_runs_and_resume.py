@@ -120,3 +120,71 @@ def test_a_missing_shipped_config_is_one_line(tmp_path):
 
     with pytest.raises(FileNotFoundError, match="nothing.yaml: not among the package's configs"):
         shipped_config("nothing.yaml")
+
+
+def _edges(bins, names):
+    from icarus.interface import Discretizer
+
+    return Discretizer(names, bins).to_spec()
+
+
+@pytest.mark.parametrize(
+    ("env_id", "shipped"), [("pharos-accel-v0", "accel.yaml"), ("pharos-multilane-v0", "icarus_multilane.yaml")]
+)
+def test_the_project_envs_default_discretizer_is_the_shipped_configs_bins(env_id, shipped):
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from lab.experiment import load_experiment_config
+    from lab.shipped import shipped_config
+
+    env = gym.make(env_id)
+    names = env.unwrapped.percept_names
+    config = load_experiment_config(shipped_config(shipped), check_env=False)
+    assert _edges(env.unwrapped.default_discretizer, names) == _edges(config.agent["discretizer"], names)
+    env.close()
+
+
+def test_default_gap_bins_follow_the_sensor_range():
+    from envs.percepts import default_discretizer
+
+    bins = default_discretizer(["speed", "gap_ahead"], sensor_range_ft=150.0)
+    assert bins["gap_ahead"] == [0, 25, 50, 100, 149.9, 151.0]
+
+
+def test_icarus_without_a_discretizer_trains_on_a_project_env_with_its_default_bins(tmp_path):
+    from icarus import Icarus
+
+    path = tmp_path / "bare.yaml"
+    path.write_text("name: bare\nagent: {algorithm: icarus}\nbudget: {timesteps: 120}\n")
+    run = tmp_path / "run"
+    assert main(["train", str(path), "--out", str(run), "--no-progress"]) == 0
+    agent = Icarus.load(run / "model.npz")
+    assert agent.discretizer.to_spec() == _edges(
+        {"speed": {"low": -1.25, "high": 121.25, "bins": 49}, "gap_ahead": [0, 25, 50, 100, 200, 350, 499.9, 501]},
+        ("speed", "gap_ahead"),
+    )
+    assert (agent.q_table.n_states, agent.q_table.n_actions) == (49 * 7, 7)
+
+
+BOX_ENV_WITHOUT_BINS = "name: cartpole\nenv: {id: CartPole-v1}\nagent: {algorithm: icarus}\nbudget: {timesteps: 50}\n"
+
+
+def test_icarus_on_a_box_env_without_a_default_discretizer_is_a_config_error_and_no_run_folder(tmp_path, capsys):
+    path = tmp_path / "cartpole.yaml"
+    path.write_text(BOX_ENV_WITHOUT_BINS)
+    run = tmp_path / "run"
+    assert main(["train", str(path), "--out", str(run), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"icarus: error: {path}: agent.discretizer: a Box observation needs a discretizer")
+    assert err.count("\n") == 1
+    assert not run.exists()
+
+
+def test_resume_of_a_half_made_run_folder_is_one_line(tmp_path, capsys):
+    run = tmp_path / "run"  # as main's train left it: the config written, then a traceback
+    run.mkdir()
+    (run / "config.yaml").write_text(BOX_ENV_WITHOUT_BINS)
+    assert main(["train", "--resume", str(run), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "agent.discretizer: a Box observation needs a discretizer" in err and err.count("\n") == 1
