@@ -33,7 +33,8 @@ STARTUP_TIMEOUT = 30.0
 class ToyEnv(gym.Env):
     """Dict observations of every supported space, a Tuple action, an info full of awkward values.
 
-    ``config`` keys: ``horizon`` (steps before truncation), ``noise``. ``reset(options=
+    ``config`` keys: ``horizon`` (steps before truncation), ``noise``, ``step_sleep_s`` (a step
+    that takes that long: the server's request timeout). ``reset(options=
     {"explode": True})`` makes the next step raise RuntimeError("toy env exploded").
     """
 
@@ -41,7 +42,7 @@ class ToyEnv(gym.Env):
     percept_names = ("x", "y")
 
     def __init__(self, config=None, render_mode=None):
-        self.config = {"horizon": 12, "noise": 0.25}
+        self.config = {"horizon": 12, "noise": 0.25, "step_sleep_s": 0.0}
         for key, value in (config or {}).items():
             if key not in self.config:
                 raise ValueError(f"unknown config key {key!r}")
@@ -94,6 +95,8 @@ class ToyEnv(gym.Env):
     def step(self, action):
         if self._explode:
             raise RuntimeError("toy env exploded")
+        if self.config["step_sleep_s"]:
+            time.sleep(self.config["step_sleep_s"])
         choice, push = action
         noise = self.np_random.normal(size=2) * self.config["noise"]
         self._pos = (self._pos + np.asarray(push, dtype=np.float32) * (choice - 1) + noise).astype(np.float32)

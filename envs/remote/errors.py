@@ -75,6 +75,7 @@ class RemoteEnvException(RemoteEnvError, RuntimeError):
 _CODE_CLASSES: dict[str, type[RemoteEnvError]] = {
     "bad_frame": ProtocolError,
     "frame_too_large": ProtocolError,
+    "reply_too_large": ProtocolError,
     "bad_message": ProtocolError,
     "unknown_type": ProtocolError,
     "not_ready": ProtocolError,

@@ -20,6 +20,7 @@ import socket
 import threading
 import time
 from collections.abc import Callable, Mapping
+from concurrent.futures import Future
 from typing import Any
 
 import gymnasium as gym
@@ -60,6 +61,62 @@ class _Fatal(Exception):
 
 def _short(text: str, limit: int = 200) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+#: longest ``message`` of an error reply (an env's exception text may quote a large input)
+MAX_ERROR_MESSAGE = 1000
+
+
+class _RequestTimeout(Exception):
+    """An env call did not return within the server's request timeout."""
+
+
+class _EnvWorker:
+    """Runs one connection's env calls (make excepted) in a daemon thread, so that the connection
+    thread can stop waiting after ``request_timeout`` seconds.
+
+    Python cannot stop a thread: a call that overruns is abandoned, with its env, and the
+    connection is closed with a fatal ``timeout`` error, freeing its slot; the worker thread, being
+    a daemon, cannot keep the process alive after shutdown.
+    """
+
+    def __init__(self, name: str) -> None:
+        self._requests: list[tuple[Callable[[], Any], Future]] = []
+        self._ready = threading.Condition()
+        self._stopped = False
+        self.thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        while True:
+            with self._ready:
+                while not self._requests and not self._stopped:
+                    self._ready.wait()
+                if not self._requests:
+                    return
+                call, future = self._requests.pop(0)
+            if future.set_running_or_notify_cancel():
+                try:
+                    future.set_result(call())
+                except BaseException as error:  # handed to the connection thread
+                    future.set_exception(error)
+
+    def call(self, function: Callable[[], Any], timeout: float | None) -> Any:
+        future: Future = Future()
+        with self._ready:
+            self._requests.append((function, future))
+            self._ready.notify()
+        try:
+            return future.result(timeout)
+        except TimeoutError:
+            if future.done():  # the call itself raised TimeoutError
+                raise
+            raise _RequestTimeout from None
+
+    def stop(self) -> None:
+        with self._ready:
+            self._stopped = True
+            self._ready.notify()
 
 
 def _digest(token: str) -> bytes:
@@ -123,6 +180,7 @@ class _Connection:
         self.reader = FrameReader(sock, server.max_request_bytes, frame_timeout=server.idle_timeout)
         self.send_lock = threading.Lock()
         self.env: gym.Env | None = None
+        self.worker = _EnvWorker(f"remote-env-{number}-env")
         self.needs_reset = True
         self.in_episode = False
         self.episode_steps = 0
@@ -140,6 +198,7 @@ class _Connection:
             self.sock.sendall(frame)
 
     def send_error(self, code: str, message: str, fatal: bool = False, remote_type: str | None = None) -> None:
+        message = _short(message, MAX_ERROR_MESSAGE)
         reply = {"type": "error", "code": code, "message": message, "fatal": fatal}
         if remote_type:
             reply["remote_type"] = remote_type
@@ -208,6 +267,7 @@ class _Connection:
             logger.warning("%s: client disconnected mid-episode after %d steps", self.name, self.episode_steps)
         _close_env(self.env)
         self.env = None
+        self.worker.stop()
         self.server._release(self)
         self._end(close=True)
         logger.info("%s: connection closed after %.1f s", self.name, time.monotonic() - started)
@@ -221,31 +281,38 @@ class _Connection:
         if not isinstance(hello, dict) or hello.get("type") != "hello":
             got = hello.get("type") if isinstance(hello, dict) else type(hello).__name__
             raise _Fatal("not_ready", f"expected a 'hello' message first, got {got!r}")
-        if hello.get("protocol") != PROTOCOL_NAME:
-            raise _Fatal("bad_message", f"hello: protocol must be {PROTOCOL_NAME!r}, got {hello.get('protocol')!r}")
+        protocol = hello.get("protocol")
+        if not isinstance(protocol, str) or protocol != PROTOCOL_NAME:
+            raise _Fatal("bad_message", f"hello: protocol must be {PROTOCOL_NAME!r}, got {_short(repr(protocol))}")
         version = hello.get("version")
-        if version != PROTOCOL_VERSION or type(version) is not int:
+        if type(version) is not int or version != PROTOCOL_VERSION:
             raise _Fatal(
                 "version_mismatch",
-                f"client speaks protocol version {version!r}, server speaks version {PROTOCOL_VERSION}",
+                f"client speaks protocol version {_short(repr(version))}, server speaks version {PROTOCOL_VERSION}",
             )
         if server._token_digest is not None:
             token = hello.get("token")
             if not isinstance(token, str) or not token:
                 raise _Fatal("auth_failed", "authentication failed: this server requires a token")
-            if not hmac.compare_digest(_digest(token), server._token_digest):
+            try:
+                digest = _digest(token)
+            except UnicodeEncodeError:  # a lone surrogate: no UTF-8 text can equal the token
+                raise _Fatal("auth_failed", "authentication failed: wrong token") from None
+            if not hmac.compare_digest(digest, server._token_digest):
                 raise _Fatal("auth_failed", "authentication failed: wrong token")
         env_id = hello.get("env_id")
+        if env_id is not None and not isinstance(env_id, str):
+            raise _Fatal("bad_message", f"hello: env_id must be a string or null, got {type(env_id).__name__}")
         if env_id is not None and env_id != server.env_id:
-            raise _Fatal("env_id_mismatch", f"this server serves {server.env_id!r}, not {env_id!r}")
+            raise _Fatal("env_id_mismatch", f"this server serves {server.env_id!r}, not {_short(repr(env_id))}")
         config = hello.get("config")
         if config is not None and not isinstance(config, dict):
             raise _Fatal("bad_message", f"hello: config must be an object or null, got {type(config).__name__}")
         if config and not server.allow_client_config:
             raise _Fatal("config_refused", "this server does not accept a client config (it runs a fixed config)")
         render_mode = hello.get("render_mode")
-        if render_mode not in (None, "rgb_array"):
-            raise _Fatal("bad_render_mode", f"render_mode must be null or 'rgb_array', got {render_mode!r}")
+        if render_mode is not None and not (isinstance(render_mode, str) and render_mode == "rgb_array"):
+            raise _Fatal("bad_render_mode", f"render_mode must be null or 'rgb_array', got {_short(repr(render_mode))}")
         merged = dict(server.config)
         if config:
             merged.update(config)
@@ -263,6 +330,7 @@ class _Connection:
             "render_mode": render_mode,
             "max_request_bytes": server.max_request_bytes,
             "idle_timeout": server.idle_timeout,
+            "request_timeout": server.request_timeout,
             **described,
         }
         self.send(welcome)
@@ -292,6 +360,40 @@ class _Connection:
                 f"unknown message type {_short(kind, 60)!r}; expected one of: {', '.join(_REQUEST_TYPES)}",
             )
 
+    def _send_reply(self, reply: dict, what: str) -> bool:
+        """Send ``reply`` unless its frame would exceed the client's limit (``MAX_REPLY_BYTES``):
+        then a non-fatal ``reply_too_large`` error (after a reset or step, a reset is needed)."""
+        frame = encode_frame(reply)
+        size = len(frame) - 4
+        if size > MAX_REPLY_BYTES:
+            if what != "render":
+                self.needs_reset = True
+                self.in_episode = False
+            hint = " (a smaller screen_width / screen_height gives smaller frames)" if what == "render" else ""
+            self.send_error(
+                "reply_too_large",
+                f"{what}: the reply of {size} bytes exceeds the client's limit of {MAX_REPLY_BYTES} bytes{hint}",
+            )
+            return False
+        with self.send_lock:
+            if self.ended:
+                raise ConnectionClosed(partial=False)
+            self.sock.sendall(frame)
+        return True
+
+    def _env_call(self, what: str, function: Callable[[], Any]) -> Any:
+        """``function()`` in the env worker, bounded by the server's request timeout."""
+        timeout = self.server.request_timeout
+        try:
+            return self.worker.call(function, timeout)
+        except _RequestTimeout:
+            self.env = None  # still in use by the abandoned call: not closed under its feet
+            self.in_episode = False
+            logger.warning("%s: %s still running after %g s; abandoning it and its env", self.name, what, timeout)
+            raise _Fatal(
+                "timeout", f"{what} did not return within the server's request timeout of {timeout:g} s"
+            ) from None
+
     def _env_failed(self, what: str, error: Exception) -> None:
         self.needs_reset = True
         self.in_episode = False
@@ -307,16 +409,27 @@ class _Connection:
         if options is not None and not isinstance(options, dict):
             self.send_error("bad_message", f"reset: options must be an object or null, got {type(options).__name__}")
             return
+        if options is not None and "config" in options and not self.server.allow_client_config:
+            # highway-env's (and Pharos/R's) reset(options={"config": ...}) reconfigures the env:
+            # under --fixed-config that is refused like a config in hello; the episode is unchanged
+            self.send_error(
+                "config_refused",
+                "reset: options.config refused: this server does not accept a client config (it runs a fixed config)",
+            )
+            return
         try:
-            obs, info = self.env.reset(seed=seed, options=options)
+            obs, info = self._env_call("reset", lambda: self.env.reset(seed=seed, options=options))
             reply = {"type": "reset_result", "obs": codec.encode_value(obs), "info": codec.encode_value(info)}
+        except _Fatal:
+            raise
         except Exception as error:
             self._env_failed("reset", error)
+            return
+        if not self._send_reply(reply, "reset"):
             return
         self.needs_reset = False
         self.in_episode = True
         self.episode_steps = 0
-        self.send(reply)
 
     def _step(self, message: dict) -> None:
         if self.needs_reset:
@@ -335,7 +448,7 @@ class _Connection:
             self.send_error("invalid_action", f"action {_short(repr(action))} is not in the action space {space}")
             return
         try:
-            obs, reward, terminated, truncated, info = self.env.step(action)
+            obs, reward, terminated, truncated, info = self._env_call("step", lambda: self.env.step(action))
             reply = {
                 "type": "step_result",
                 "obs": codec.encode_value(obs),
@@ -349,23 +462,31 @@ class _Connection:
             self.in_episode = False
             self.send_error("reset_needed", f"step: {error}")
             return
+        except _Fatal:
+            raise
         except Exception as error:
             self._env_failed("step", error)
             return
+        if not self._send_reply(reply, "step"):
+            return
         self.episode_steps += 1
         self.in_episode = not (terminated or truncated)
-        self.send(reply)
+
+    def _locked_render(self) -> Any:
+        with _ENV_LOCK:
+            return self.env.render()
 
     def _render(self) -> None:
         try:
-            with _ENV_LOCK:
-                frame = self.env.render()
+            frame = self._env_call("render", self._locked_render)
             encoded = codec.encode_value(frame, binary=True)
+        except _Fatal:
+            raise
         except Exception as error:
             logger.warning("%s: the environment raised in render", self.name, exc_info=True)
             self.send_error("env_error", f"render: {type(error).__name__}: {error}", remote_type=type(error).__name__)
             return
-        self.send({"type": "render_result", "frame": encoded})
+        self._send_reply({"type": "render_result", "frame": encoded}, "render")
 
 
 class EnvServer:
@@ -387,13 +508,16 @@ class EnvServer:
         token: str | None = None,
         max_connections: int = 16,
         idle_timeout: float = 300.0,
+        request_timeout: float = 60.0,
         max_request_bytes: int = MAX_REQUEST_BYTES,
         allow_client_config: bool = True,
     ) -> None:
         if max_connections < 1:
             raise ValueError(f"max_connections must be at least 1, got {max_connections}")
-        if not idle_timeout > 0:
-            raise ValueError(f"idle_timeout must be positive, got {idle_timeout}")
+        if not 0 < idle_timeout < float("inf"):
+            raise ValueError(f"idle_timeout must be positive and finite, got {idle_timeout}")
+        if not 0 < request_timeout < float("inf"):
+            raise ValueError(f"request_timeout must be positive and finite, got {request_timeout}")
         if not 0 < max_request_bytes <= MAX_REPLY_BYTES:
             raise ValueError(f"max_request_bytes must be in 1..{MAX_REPLY_BYTES}, got {max_request_bytes}")
         if token is not None and not token:
@@ -404,6 +528,7 @@ class EnvServer:
         self.port = port
         self.max_connections = max_connections
         self.idle_timeout = float(idle_timeout)
+        self.request_timeout = float(request_timeout)
         self.max_request_bytes = max_request_bytes
         self.allow_client_config = allow_client_config
         self._token_digest = _digest(token) if token else None
@@ -452,9 +577,10 @@ class EnvServer:
         self._listener = listener
         host, port = self.address
         logger.info(
-            "serving %s on %s (protocol %d, max %d connections, idle timeout %g s, %s)",
+            "serving %s on %s (protocol %d, max %d connections, idle timeout %g s, request timeout %g s, %s%s)",
             self.env_id, format_address(host, port), PROTOCOL_VERSION, self.max_connections,
-            self.idle_timeout, "token required" if self._token_digest else "no token",
+            self.idle_timeout, self.request_timeout, "token required" if self._token_digest else "no token",
+            "" if self.allow_client_config else ", fixed config",
         )  # fmt: skip
         if self._token_digest is None and not _is_loopback(host):
             logger.warning("listening on %s without a token: anyone who can reach this port can use it", host)

@@ -65,7 +65,18 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         metavar="S",
         help="close a connection that sends no complete request for S seconds (default: %(default)s)",
     )
-    parser.add_argument("--fixed-config", action="store_true", help="refuse clients that ask for their own env config")
+    parser.add_argument(
+        "--request-timeout",
+        type=float,
+        default=60.0,
+        metavar="S",
+        help="close a connection whose reset, step or render runs longer than S seconds (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--fixed-config",
+        action="store_true",
+        help="refuse clients that ask for their own env config (in hello or in reset options)",
+    )
     parser.add_argument(
         "--log-level",
         default="INFO",
@@ -139,8 +150,10 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--port: {args.port} is not in 0..65535")
     if args.max_connections < 1:
         raise UserError(f"--max-connections: must be at least 1, got {args.max_connections}")
-    if not args.idle_timeout > 0:
-        raise UserError(f"--idle-timeout: must be positive, got {args.idle_timeout}")
+    if not 0 < args.idle_timeout < float("inf"):
+        raise UserError(f"--idle-timeout: must be positive and finite, got {args.idle_timeout}")
+    if not 0 < args.request_timeout < float("inf"):
+        raise UserError(f"--request-timeout: must be positive and finite, got {args.request_timeout}")
     env_config = _parse_env_config(args.env_config)
     token = _read_token(args.token_file)
     env_id, config = resolve_target(args.target, env_config)
@@ -163,6 +176,7 @@ def run(args: argparse.Namespace) -> int:
         token=token,
         max_connections=args.max_connections,
         idle_timeout=args.idle_timeout,
+        request_timeout=args.request_timeout,
         allow_client_config=not args.fixed_config,
     )
 
