@@ -86,16 +86,23 @@ def load_compare_config(path: Path) -> tuple[CompareConfig, dict[str, dict[str, 
 
 
 def compare(
-    config: CompareConfig, methods: dict[str, dict[str, Any]], out: Path, *, log: Log = default_log
+    config: CompareConfig,
+    methods: dict[str, dict[str, Any]],
+    out: Path,
+    *,
+    log: Log = default_log,
+    backend: str = "process",
+    address: str | None = None,
 ) -> dict[str, Any]:
-    """Train every method on every seed (:mod:`lab.sweep`) and analyse into ``out``."""
+    """Train every method on every seed (:mod:`lab.sweep`, on ``backend``) and analyse into ``out``."""
     seeds = range(config.first_seed, config.first_seed + config.seeds)
     jobs = make_jobs(out, methods, seeds, final_episodes=config.final_episodes)
     log(
         f"training {len(jobs)} runs ({len(methods)} methods x {config.seeds} seeds, "
         f"{config.budget_timesteps} steps each) on {config.workers} workers"
     )
-    return analyse(config, run_sweep(jobs, out, workers=config.workers, what="comparison", log=log), Path(out))
+    results = run_sweep(jobs, out, workers=config.workers, what="comparison", log=log, backend=backend, address=address)
+    return analyse(config, results, Path(out))
 
 
 def reanalyse(config: CompareConfig, source: Path, out: Path) -> dict[str, Any]:

@@ -103,6 +103,8 @@ def reproduce(
     *,
     reanalyse: Path | None = None,
     log: Log = default_log,
+    backend: str = "process",
+    address: str | None = None,
 ) -> dict[str, Any]:
     """Train every run into ``out/runs`` and analyse into ``out``. With ``reanalyse=DIR``, train
     nothing: re-measure the runs of the sweep in ``DIR`` (for another settling criterion; the
@@ -120,7 +122,10 @@ def reproduce(
         return analyse(config, experiments, results, out)
     jobs = make_jobs(out, experiments, range(config.first_seed, config.first_seed + config.runs))
     log(f"training {len(jobs)} runs ({config.runs} per condition) on {config.workers} workers")
-    return analyse(config, experiments, run_sweep(jobs, out, workers=config.workers, what="reproduction", log=log), out)
+    results = run_sweep(
+        jobs, out, workers=config.workers, what="reproduction", log=log, backend=backend, address=address
+    )
+    return analyse(config, experiments, results, out)
 
 
 def _target_speed(data: dict[str, Any]) -> tuple[float, float]:

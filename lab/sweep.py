@@ -4,26 +4,25 @@ A sweep is ``groups x seeds`` training runs (a group is a compared method or a r
 condition), each an ordinary experiment trained by :func:`lab.training.train` into its own run
 folder ``OUT/runs/<group>/seed_<seed>``, optionally followed by greedy laps on the run's held-out
 ``final_evaluation`` stream (:mod:`lab.seeding`). Run ``i`` of every group has seed
-``first_seed + i``, so groups are paired by seed. Jobs run in a process pool (``workers``; 1 runs
-them in this process); a job that fails is reported with its group and seed after the others
-have finished, and the finished ones are kept. Every result is written to ``OUT/sweep.json`` as it
+``first_seed + i``, so groups are paired by seed. Jobs run on a backend (:mod:`lab.backends`: a
+process pool of ``workers``, 1 running them in this process, or Ray tasks on a local instance or a
+cluster); a job that fails is reported with its group and seed after the others have finished,
+and the finished ones are kept. Every result is written to ``OUT/sweep.json`` as it
 comes in, so a later ``--reanalyse OUT`` re-measures without training.
 """
 
 from __future__ import annotations
 
 import json
-import multiprocessing
 import sys
-import traceback
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from icarus.atomic import atomic_write_csv, atomic_write_text
 from icarus.errors import UserError
+from lab.backends import run_jobs
 
 SWEEP_FILE = "sweep.json"
 RUNS_DIR = "runs"
@@ -105,11 +104,19 @@ def run_job(job: Job) -> JobResult:
 
 
 def run_sweep(
-    jobs: list[Job], out: Path, *, workers: int, what: str = "sweep", log: Log = default_log
+    jobs: list[Job],
+    out: Path,
+    *,
+    workers: int,
+    what: str = "sweep",
+    log: Log = default_log,
+    backend: str = "process",
+    address: str | None = None,
 ) -> list[JobResult]:
     """Run every job; the results in job order. ``UserError`` naming each failed job (the others kept).
 
-    ``what`` names the sweep in messages ("comparison", "reproduction").
+    ``what`` names the sweep in messages ("comparison", "reproduction"); ``backend`` and
+    ``address`` say where the jobs run (:func:`lab.backends.run_jobs`).
     """
     out = Path(out)
     if (out / RUNS_DIR).exists():
@@ -121,42 +128,22 @@ def run_sweep(
     def finished(index: int, result: JobResult | None, error: str | None) -> None:
         job = jobs[index]
         if result is not None:
-            results[index] = result
+            results[index] = replace(result, run_dir=job.run_dir)  # as the job named it, whatever the backend
             write_results(out, [results[i] for i in sorted(results)])
             log(f"  {len(results) + len(failures)}/{len(jobs)} runs done ({job.group}, seed {job.seed})")
         else:
             failures.append(f"{job.group} seed {job.seed}: {error}")
             log(f"  {job.group} seed {job.seed} failed: {error}")
 
-    if workers == 1:
-        for index, job in enumerate(jobs):
-            try:
-                finished(index, run_job(job), None)
-            except Exception as error:
-                finished(index, None, _describe(error))
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(run_job, job): index for index, job in enumerate(jobs)}
-            for future in as_completed(futures):
-                try:
-                    finished(futures[future], future.result(), None)
-                except Exception as error:
-                    finished(futures[future], None, _describe(error))
+    # Absolute run folders: a Ray worker (on another node, too) does not run in this directory.
+    sent = [replace(job, run_dir=str(Path(job.run_dir).resolve())) for job in jobs] if backend == "ray" else jobs
+    run_jobs(run_job, sent, finished, workers=workers, backend=backend, address=address)
     if failures:
         raise UserError(
             f"{len(failures)} of {len(jobs)} runs failed ({'; '.join(failures)}); "
             f"the {len(results)} finished runs are kept in {out / RUNS_DIR}"
         )
     return [results[i] for i in range(len(jobs))]
-
-
-def _describe(error: BaseException) -> str:
-    if isinstance(error, UserError):
-        return str(error)
-    last = traceback.extract_tb(error.__traceback__)[-1:] if error.__traceback__ else []
-    where = f" at {last[0].filename}:{last[0].lineno}" if last else ""
-    return f"{type(error).__name__}: {error}{where}"
 
 
 def write_results(out: Path, results: list[JobResult]) -> None:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lab.backends import add_backend_arguments
+
 EXAMPLES = """\
 examples:
   icarus compare configs/compare_accel.yaml
@@ -38,17 +40,20 @@ def add_parser(subparsers) -> None:
         metavar="DIR",
         help="train nothing: re-measure the comparison already in DIR and write the analysis to --out",
     )
+    add_backend_arguments(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from icarus.errors import UserError
+    from lab.backends import check_backend
     from lab.comparison import compare, load_compare_config, markdown_table, reanalyse
 
     for flag in ("seeds", "budget", "workers"):
         value = getattr(args, flag)
         if value is not None and value < 1:
             raise UserError(f"--{flag} must be at least 1, got {value}")
+    check_backend(args.backend, args.address)
     config, methods = load_compare_config(args.config)
     updates = {"seeds": args.seeds, "workers": args.workers, "budget_timesteps": args.budget}
     config = config.model_copy(update={k: v for k, v in updates.items() if v is not None})
@@ -56,7 +61,10 @@ def run(args: argparse.Namespace) -> int:
         for data in methods.values():
             data["budget"] = {"timesteps": args.budget}
     out = args.out or Path("results") / config.name
-    summary = reanalyse(config, args.reanalyse, out) if args.reanalyse else compare(config, methods, out)
+    if args.reanalyse:
+        summary = reanalyse(config, args.reanalyse, out)
+    else:
+        summary = compare(config, methods, out, backend=args.backend, address=args.address)
     print(markdown_table(summary))
     print(f"written to {out}: table.md, comparison.csv, summary.json, learning_curves.png")
     return 0

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lab.backends import add_backend_arguments
+
 EXAMPLES = """\
 examples:
   icarus reproduce                       # 12 runs per condition, like the paper
@@ -52,21 +54,24 @@ def add_parser(subparsers) -> None:
         help="do not train: re-measure the runs of an earlier reproduction in DIR (e.g. with another "
         "--set settling.*) and write the analysis to --out",
     )
+    add_backend_arguments(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from icarus.errors import UserError
+    from lab.backends import check_backend
     from lab.reproduction import load_reproduce_config, markdown_table, reproduce
 
     if args.runs is not None and args.runs < 1:
         raise UserError(f"--runs must be at least 1, got {args.runs}")
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
+    check_backend(args.backend, args.address)
     config, base = load_reproduce_config(args.config, args.overrides)
     updates = {k: v for k, v in {"runs": args.runs, "workers": args.workers}.items() if v is not None}
     config = config.model_copy(update=updates)
-    summary = reproduce(config, base, args.out, reanalyse=args.reanalyse)
+    summary = reproduce(config, base, args.out, reanalyse=args.reanalyse, backend=args.backend, address=args.address)
     print(markdown_table(summary))
     print(f"written to {args.out}: table.md, summary.json, settling.csv, {', '.join(summary['figures'])}")
     return 0
