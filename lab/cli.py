@@ -21,6 +21,7 @@ COMMANDS: dict[str, str] = {
     "plot": "plot",
     "reproduce": "reproduce",
     "compare": "compare",
+    "tune": "tune",
     "serve-env": "serve_env",
 }
 

@@ -100,3 +100,21 @@ def test_backend_flag_errors(tmp_path, capsys):
         "icarus: error: --address is for --backend ray (the address of a Ray cluster, or 'auto')\n"
     )
     assert not (ROOT / "results" / "tiny_backends").exists()
+
+
+def test_tune_on_ray_runs_two_workers_on_one_study(tmp_path, local_ray):
+    pytest.importorskip("optuna")
+    path = tmp_path / "tune.yaml"
+    path.write_text(
+        f"base: {ROOT / 'configs/accel.yaml'}\nname: tiny_ray_tune\nbudget: {{laps: null, timesteps: 300}}\n"
+        "evaluation: {interval: 100, episodes: 1}\noutput: {checkpoint_interval: 0, plot: false}\n"
+        "search:\n  agent.alpha: {low: 0.05, high: 1.0, log: true}\n"
+        "tune: {trials: 3, workers: 2, final_episodes: 1}\n"
+    )
+    out = tmp_path / "study"
+    assert main(["tune", str(path), "--out", str(out), "--backend", "ray"]) == 0
+    with (out / "trials.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert sorted(int(row["number"]) for row in rows) == [0, 1, 2]
+    assert {row["state"] for row in rows} == {"COMPLETE"}
+    assert (out / "best.yaml").exists()

@@ -1,0 +1,65 @@
+"""``icarus tune CONFIG``: an Optuna study of an experiment's hyperparameters (lab/tuning.py)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from lab.backends import add_backend_arguments
+
+EXAMPLES = """\
+examples:
+  icarus tune configs/tune_icarus_accel.yaml --trials 12
+  icarus tune configs/tune_dqn_accel.yaml --trials 4 --out results/tune_dqn_accel   # 4 more, same study
+  icarus tune configs/tune_dqn_accel.yaml --workers 8 --backend ray --address auto \\
+      --storage postgresql://user:pw@db-host/optuna
+  icarus train results/tune_dqn_accel/best.yaml
+"""
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "tune",
+        help="tune an experiment's hyperparameters with Optuna",
+        description=(
+            "Search the ranges of a tune file's search section with Optuna (TPE, median pruning on the "
+            "in-training evaluations). Each trial trains --seeds runs and is scored by the mean held-out "
+            "lap time plus collision and speed-limit penalties. The study is stored in DIR/study.db "
+            "(or --storage URL): re-running with the same --out adds trials. Writes best.yaml (for "
+            "icarus train), trials.csv, summary.json, optimization_history.png and param_importances.png."
+        ),
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("config", type=Path, help="tune file: an experiment file with search: and tune: sections")
+    parser.add_argument("--trials", type=int, help="trials to add to the study (default: the file's, 12)")
+    parser.add_argument("--seeds", type=int, help="training runs per trial (default: the file's, 1)")
+    parser.add_argument("--workers", type=int, help="trials at once (default: the file's, 1)")
+    parser.add_argument("--out", type=Path, help="output folder (default: results/tune_<name>)")
+    parser.add_argument(
+        "--storage", metavar="URL", help="Optuna RDB URL of the study (default: sqlite:///DIR/study.db)"
+    )
+    add_backend_arguments(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from icarus.errors import UserError
+    from lab.backends import check_backend
+    from lab.tuning import load_tune_spec, tune, tune_out
+
+    for flag in ("trials", "seeds", "workers"):
+        value = getattr(args, flag)
+        if value is not None and value < 1:
+            raise UserError(f"--{flag} must be at least 1, got {value}")
+    check_backend(args.backend, args.address)
+    updates = {k: getattr(args, k) for k in ("trials", "seeds", "workers", "storage") if getattr(args, k) is not None}
+    spec = load_tune_spec(args.config, updates)
+    out = args.out or tune_out(spec)
+    summary = tune(spec, out, backend=args.backend, address=args.address)
+    print(
+        f"study {summary['study_name']!r}: {summary['trials']} trials {summary['states']}; best trial "
+        f"{summary['best_trial']}, objective {summary['best_value']:.3f}, {summary['best_params']}"
+    )
+    print(f"written to {out}: best.yaml, trials.csv, summary.json, {', '.join(summary['figures'])}")
+    return 0
