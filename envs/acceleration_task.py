@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from envs.env_config import AccelConfig
+from envs.env_config import AccelConfig, AccelV1Config
 from envs.pharos_env import PharosEnv
 
 SLOWER_LEADER_CONFIG = {
@@ -104,3 +104,30 @@ class PharosAccelEnv(PharosEnv):
 
     LATERAL = False
     config_model = AccelConfig
+
+
+class PharosAccelV1Env(PharosAccelEnv):
+    """
+    ``pharos-accel-v1``: the paper's acceleration task with a random leader, and a return that ranks laps.
+
+    As ``PharosAccelEnv`` (same actions, percepts, dynamics, episode end), except:
+
+    ## Traffic
+    Drawn on every ``reset()`` from the env's seed (the ``traffic:`` section, envs/traffic.py): in half
+    of the laps (``traffic.presence_probability`` 0.5) one IDM leader, placed uniformly 200..1500 ft
+    ahead, at a desired speed uniform in 30..60 ft/s, below the limit, so the paper's percept "distance
+    to the next car" has to be learned from; the other half an empty road. ``info["traffic"]`` of
+    ``reset()`` and ``env.unwrapped.lap_traffic`` say what was drawn. ``zombies.count`` is 0; set
+    ``traffic: null`` (and zombies.*) for fixed traffic.
+
+    ## Rewards
+    As v0 plus ``time_reward`` (-0.02) per second of lap time (``info["rewards"]["time"]``: the step's
+    seconds), so among clean laps a faster lap has a strictly higher undiscounted return
+    (35 - 0.02 x lap time); ``envs.env_config.V1_TIME_REWARD`` says why this value.
+
+    ## Version History
+    - v1: random leader in half of the laps; time term in the reward (Icarus issues 11, 12).
+    - v0: the paper's fixed traffic (``PharosAccelEnv``).
+    """
+
+    config_model = AccelV1Config

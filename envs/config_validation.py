@@ -192,7 +192,9 @@ def _expected(annotation: Any) -> str:
     if is_number(bare):
         return "a number"
     if isinstance(bare, type) and issubclass(bare, BaseModel):
-        return "a dict"
+        return "a dict" + (" or null" if type(None) in typing.get_args(annotation) else "")
+    if typing.get_origin(bare) is typing.Literal:
+        return "one of " + ", ".join(repr(v) for v in typing.get_args(bare))
     if typing.get_origin(bare) is list:
         return "a list of names" if bare_annotation(item_annotation(bare)) is str else "a list of numbers"
     raise AssertionError(f"no message wording for config annotation {annotation!r}")  # a new kind of field

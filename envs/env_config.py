@@ -14,7 +14,7 @@ the paper's section 3, "paper silent, chosen here", or highway-env's own default
 from __future__ import annotations
 
 import math
-from typing import Annotated, ClassVar
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import (
@@ -125,6 +125,96 @@ class ZombiesConfig(_Section):
     )
 
 
+CAR_LENGTH_FT = 5.0 / 0.3048
+"""highway-env's ``Vehicle.LENGTH`` (5 m) in feet."""
+
+TRAFFIC_PRESETS: dict[str, float] = {"light": 6.0, "medium": 12.0, "heavy": 20.0}
+"""Densities of ``traffic.preset``, vehicles per mile per lane: the middles of the Highway Capacity
+Manual's (HCM 6th ed., exhibit 12-15) levels of service A (<= 11 pc/mi/ln, free flow), B (11-18) and
+C (18-26, stable flow): traffic a driver can still pass. Denser levels (D, E: up to 45 pc/mi/ln) are
+reachable with ``traffic.density_vpmpl``."""
+
+
+class TrafficConfig(_Section):
+    """Seeded random traffic, drawn on every ``reset()`` from the env's ``np_random`` (envs/traffic.py).
+
+    The number of zombies is ``count`` if given, else a Poisson draw with mean density x lanes x the
+    placement region's length in miles (``density_vpmpl``, else the ``preset``'s density), at most
+    what fits. Each zombie is then kept with ``presence_probability``; lanes are uniform over the
+    lanes that still have room, positions uniform in the region with at least ``min_gap_ft``
+    bumper to bumper, and the desired speed, MOBIL politeness and IDM time headway uniform in their
+    ranges. Paper silent on all of it: chosen here, each default's source in its description.
+    """
+
+    preset: Literal["light", "medium", "heavy"] | None = Field(
+        None,
+        description="named density (TRAFFIC_PRESETS: 6, 12, 20 vehicles/mile/lane, the middles of the Highway "
+        "Capacity Manual's levels of service A, B, C); used when count and density_vpmpl are null",
+    )
+    count: Integer | None = Field(
+        None,
+        ge=0,
+        description="exact zombies per lap (before presence_probability); beats density_vpmpl and preset. "
+        "At most what fits in the lanes at min_gap_ft",
+    )
+    density_vpmpl: Number | None = Field(
+        None,
+        gt=0,
+        description="mean vehicles per mile per lane (a Poisson count per lap); beats preset. At most the jam "
+        "density 5280 / (min_gap_ft + 16.4 ft car)",
+    )
+    presence_probability: Number = Field(
+        1.0, ge=0, le=1, description="each drawn zombie is kept with this probability. Chosen here"
+    )
+    first_position_ft: Number = Field(
+        100.0,
+        ge=MIN_ZOMBIE_START_FT,
+        description="placement region start, ft ahead of the robot's start (at least 20 ft). Chosen here",
+    )
+    last_position_ft: Number | None = Field(
+        None,
+        description="placement region end (a zombie's centre); null: the segment's end minus a car length. Chosen here",
+    )
+    min_gap_ft: Number = Field(
+        100.0,
+        ge=1,
+        le=10000,
+        description="least bumper-to-bumper gap at placement: about IDM's desired gap at 45 ft/s (highway-env's "
+        "DISTANCE_WANTED 10 m + TIME_WANTED 1.5 s x 13.7 m/s = 30.6 m = 100 ft). Chosen here",
+    )
+    desired_speed_ftps: list[SpeedFtps] = Field(
+        [35.0, 60.0],
+        min_length=2,
+        max_length=2,
+        description="[low, high] of the uniform IDM desired speed (also the start speed); below the 66 ft/s "
+        "limit by default, so passing pays. Chosen here",
+    )
+    politeness: list[Annotated[Number, Field(ge=0, le=1)]] = Field(
+        [0.0, 0.0],
+        min_length=2,
+        max_length=2,
+        description="[low, high] of the uniform MOBIL politeness (only with lane_changes). highway-env's "
+        "IDMVehicle.POLITENESS: 0",
+    )
+    time_headway_s: list[Annotated[Number, Field(gt=0, le=10)]] = Field(
+        [1.5, 1.5],
+        min_length=2,
+        max_length=2,
+        description="[low, high] of the uniform IDM time headway. highway-env's IDMVehicle.TIME_WANTED: 1.5 s",
+    )
+    lane_changes: StrictBool = Field(False, description="True: zombies change lanes (highway-env's MOBIL). Chosen here")
+
+    @model_validator(mode="after")
+    def _ranges(self) -> TrafficConfig:
+        for key in ("desired_speed_ftps", "politeness", "time_headway_s"):
+            low, high = getattr(self, key)
+            if low > high:
+                raise ValueError(
+                    f"config key 'traffic.{key}' must be [low, high] with low <= high, got [{low}, {high}]"
+                )
+        return self
+
+
 class PharosConfig(_Section):
     """The keys both Pharos/R tasks share (the base env's defaults: no traffic)."""
 
@@ -181,6 +271,11 @@ class PharosConfig(_Section):
         "Paper section 3: the robot's speed and the distance to the next car",
     )
     zombies: ZombiesConfig = Field(ZombiesConfig(), description="traffic (see the zombies.* keys)")
+    traffic: TrafficConfig | None = Field(
+        None,
+        description="seeded random traffic drawn on every reset (the traffic.* keys); null: the fixed zombies.* "
+        "traffic (the v0 tasks)",
+    )
     progress_reward: Number = Field(
         0.01, ge=0, description="reward per ft advanced. Paper silent, chosen here (docs/environment.md: why)"
     )
@@ -188,6 +283,12 @@ class PharosConfig(_Section):
         -2.0, le=0, description="reward per second above the limit. Paper silent, chosen here"
     )
     collision_reward: Number = Field(-10.0, le=0, description="reward for a collision. Paper silent, chosen here")
+    time_reward: Number = Field(
+        0.0,
+        le=0,
+        description="reward per second of lap time, so a faster clean lap has a higher return (v1 tasks: -0.02; "
+        "docs/environment.md: why). 0 on v0: its results were made without it",
+    )
     longitudinal_filter_reward: Number = Field(
         -1.0,
         le=0,
@@ -252,6 +353,19 @@ class PharosConfig(_Section):
             )
         check_percept_names(self.percepts, self.ALLOWED_PERCEPTS)
         z = self.zombies
+        lanes = getattr(self, "lanes_count", 1)
+        vehicles = z.count + 1
+        vehicles_key = "zombies.count"
+        if self.traffic is not None:
+            from envs.traffic import most_zombies
+
+            if z.count:
+                raise ValueError(
+                    f"config key 'zombies.count' ({z.count}) must be 0 when 'traffic' is set: the traffic section "
+                    "places the zombies (set traffic to null for the fixed zombies.* traffic)"
+                )
+            vehicles = most_zombies(self.traffic, self.segment_length_ft, lanes) + 1
+            vehicles_key = "traffic.count" if self.traffic.count is not None else "traffic.density_vpmpl"
         if z.count:
             if z.first_position_ft - z.position_jitter_ft < MIN_ZOMBIE_START_FT:
                 raise ValueError(
@@ -265,11 +379,11 @@ class PharosConfig(_Section):
                     f"{z.first_position_ft:g} ft every {z.spacing_ft:g} ft reach {last:g} ft, "
                     f"beyond the {self.segment_length_ft:g} ft segment"
                 )
-        vehicles = z.count + 1
         pair_frames = vehicles * (vehicles - 1) // 2 * frames
+        up_to = "" if self.traffic is None else "up to "
         if pair_frames > MAX_PAIR_FRAMES_PER_DECISION:
             raise ValueError(
-                f"config key 'zombies.count': {z.count} zombies at {frames} physics frames per decision "
+                f"config key '{vehicles_key}': {up_to}{vehicles - 1} zombies at {frames} physics frames per decision "
                 f"make {pair_frames:,} vehicle-pair updates per step, more than {MAX_PAIR_FRAMES_PER_DECISION:,} "
                 "(about 2 s); use fewer zombies or fewer frames per decision"
             )
@@ -324,3 +438,41 @@ class MultilaneConfig(PharosConfig):
                 f"(lanes_count is {self.lanes_count}), got {shown(lane)}"
             )
         return self
+
+
+V1_TIME_REWARD = -0.02
+"""The v1 tasks' ``time_reward`` per second. Every clean lap earns the same progress (0.01 x 3500 ft =
+35), so without it a 65 s lap and an 89 s lap return the same; with it the return is 35 - 0.02 x lap
+time, strictly higher for a faster lap. -0.02 is small enough that a lap truncated at 300 s with no
+progress (-6) still returns more than a collision (-10), so ending a lap by crashing never pays
+more than standing still, and a collision at the start is worse than the slowest clean lap (29)."""
+
+
+class AccelV1Config(AccelConfig):
+    """``pharos-accel-v1``: the paper's task with a random leader in half of the laps and a time term."""
+
+    zombies: ZombiesConfig = Field(ZombiesConfig(), description="no fixed zombies: the traffic section places them")
+    traffic: TrafficConfig | None = Field(
+        TrafficConfig(
+            count=1,
+            presence_probability=0.5,
+            first_position_ft=200.0,
+            last_position_ft=1500.0,
+            desired_speed_ftps=[30.0, 60.0],
+        ),
+        description="v1: in half of the laps one leader, placed uniformly 200..1500 ft ahead, at a desired "
+        "speed uniform in 30..60 ft/s (below the limit: car following matters); the other half an empty road",
+    )
+    time_reward: Number = Field(V1_TIME_REWARD, le=0, description="reward per second of lap time (V1_TIME_REWARD)")
+
+
+class MultilaneV1Config(MultilaneConfig):
+    """``pharos-multilane-v1``: the multi-lane task with seeded random traffic and a time term."""
+
+    zombies: ZombiesConfig = Field(ZombiesConfig(), description="no fixed zombies: the traffic section places them")
+    traffic: TrafficConfig | None = Field(
+        TrafficConfig(preset="light"),
+        description="v1: light traffic (6 vehicles/mile/lane, a Poisson count: about 12 zombies on 3 lanes of "
+        "3500 ft, twice v0's six), desired speeds uniform in 35..60 ft/s",
+    )
+    time_reward: Number = Field(V1_TIME_REWARD, le=0, description="reward per second of lap time (V1_TIME_REWARD)")

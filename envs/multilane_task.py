@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from envs.env_config import MultilaneConfig
+from envs.env_config import MultilaneConfig, MultilaneV1Config
 from envs.pharos_env import PharosEnv
 
 
@@ -74,3 +74,31 @@ class PharosMultilaneEnv(PharosEnv):
     def initial_lane(self) -> int:
         lane = self.settings.initial_lane
         return self.lanes_count - 1 if lane is None else lane
+
+
+class PharosMultilaneV1Env(PharosMultilaneEnv):
+    """
+    ``pharos-multilane-v1``: the multi-lane task on seeded random traffic, and a return that ranks laps.
+
+    As ``PharosMultilaneEnv`` (same actions, percepts, dynamics, episode end), except:
+
+    ## Traffic
+    Drawn on every ``reset()`` from the env's seed (the ``traffic:`` section, envs/traffic.py):
+    ``traffic.preset`` "light" (6 vehicles per mile per lane, a Poisson count: about 12 zombies on
+    the default 3 lanes, twice v0's six; light keeps a step about 2x v0's cost, see
+    benchmarks/env_speed.py), lanes uniform, positions uniform from 100 ft with at least 100 ft
+    bumper to bumper, desired speeds uniform in 35..60 ft/s (below the limit: passing pays). Presets
+    light / medium / heavy are 6 / 12 / 20 vehicles per mile per lane (``envs.env_config.TRAFFIC_PRESETS``).
+    ``info["traffic"]`` of ``reset()`` and ``env.unwrapped.lap_traffic`` say what was drawn.
+
+    ## Rewards
+    As v0 plus ``time_reward`` (-0.02) per second of lap time, so among clean laps a faster lap has
+    a strictly higher undiscounted return.
+
+    ## Version History
+    - v1: seeded random traffic; time term in the reward (Icarus issues 11, 12).
+    - v0: six fixed zombies (``PharosMultilaneEnv``).
+    """
+
+    config_model = MultilaneV1Config
+    settings: MultilaneV1Config

@@ -23,6 +23,7 @@ from envs.quoting import shown
 from envs.rewards import REWARD_TERMS, delayed_reward_terms, weighted_delayed_reward
 from envs.robot_vehicle import RobotVehicle
 from envs.segment_road import SegmentRoad
+from envs.traffic import LapTraffic, draw_traffic
 from envs.units import FT_PER_M, ft_to_m
 from envs.zombie_vehicle import ZombieVehicle
 
@@ -151,6 +152,8 @@ class PharosEnv(AbstractEnv):
         self._reset()
         obs = self.observation_type.observe()
         info = self._info(obs)
+        if self.lap_traffic is not None:
+            info["traffic"] = self.lap_traffic.to_dict()
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -176,10 +179,45 @@ class PharosEnv(AbstractEnv):
         self.controlled_vehicles = [robot]
         self._add_zombies(road)
         self._last_terms = dict.fromkeys(REWARD_TERMS, 0.0)
+        if s.time_reward:
+            self._last_terms["time"] = 0.0
+
+    lap_traffic: LapTraffic | None = None
+    """This lap's drawn traffic (``traffic:`` set), None for the fixed ``zombies.*`` traffic."""
 
     def _add_zombies(self, road: SegmentRoad) -> None:
+        if self.settings.traffic is not None:
+            self._add_traffic(road)
+        else:
+            self._add_fixed_zombies(road)
+
+    def _add_traffic(self, road: SegmentRoad) -> None:
+        """This lap's random traffic (envs/traffic.py), drawn from ``np_random``; each zombie starts at its
+        desired speed, with its own MOBIL politeness and IDM time headway."""
+        t = self.settings.traffic
+        lap = draw_traffic(t, self.segment_length_ft, self.lanes_count, self.np_random)
+        self.lap_traffic = lap
+        for lane_id, x_ft, speed_ftps, politeness, headway in zip(
+            lap.lanes, lap.positions_ft, lap.desired_speeds_ftps, lap.politeness, lap.time_headway_s
+        ):
+            speed = ft_to_m(speed_ftps)
+            zombie = ZombieVehicle(
+                road,
+                road.lanes[lane_id].position(ft_to_m(x_ft), 0.0),
+                0.0,
+                speed,
+                target_lane_index=("0", "1", lane_id),
+                target_speed=speed,
+                enable_lane_change=t.lane_changes,
+            )
+            zombie.POLITENESS = politeness  # instance values over IDMVehicle's class constants
+            zombie.TIME_WANTED = headway
+            road.vehicles.append(zombie)
+
+    def _add_fixed_zombies(self, road: SegmentRoad) -> None:
         """Zombie i starts at first + i * spacing ft in lane (lanes - 1 - i % lanes), i.e. round robin
         from the rightmost lane, at desired_speeds[i % len] ft/s, optionally jittered by np_random."""
+        self.lap_traffic = None
         z = self.settings.zombies
         n = self.lanes_count
         speeds = z.desired_speeds_ftps
@@ -224,6 +262,8 @@ class PharosEnv(AbstractEnv):
         self._last_terms = delayed_reward_terms(
             (float(robot.position[0]) - x0) * FT_PER_M, robot.time_above_limit, robot.crashed
         )
+        if s.time_reward:
+            self._last_terms["time"] = self._decision_interval_s
         reward = self.action_type.last_filter.immediate_penalty + weighted_delayed_reward(self._last_terms, s)
         terminated = bool(robot.crashed)
         truncated = not terminated and (

@@ -2,10 +2,12 @@
 
 - ``progress``: feet advanced along the segment during the step (>= 0);
 - ``speed_limit``: seconds of the step spent above the speed limit (0 .. decision interval);
-- ``collision``: 1.0 if the robot has crashed, else 0.0.
+- ``collision``: 1.0 if the robot has crashed, else 0.0;
+- ``time``: seconds of the step (the decision interval), present only when ``time_reward`` is not 0
+  (the v1 tasks; v0's info and arithmetic are unchanged).
 
 The step reward is ``immediate_penalty + progress_reward x progress + speed_limit_reward x
-speed_limit + collision_reward x collision``, the weights from the env's settings.
+speed_limit + collision_reward x collision [+ time_reward x time]``, the weights from the env's settings.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ def delayed_reward_terms(progress_ft: float, time_above_limit_s: float, crashed:
 def weighted_delayed_reward(terms: Mapping[str, float], settings: PharosConfig) -> float:
     # sum() of the three products in REWARD_TERMS order: exactly the arithmetic the v0 results were
     # made with (sum() of floats is not plain left-to-right addition on every Python version).
-    return float(
+    total = float(
         sum(
             (
                 settings.progress_reward * terms["progress"],
@@ -37,3 +39,6 @@ def weighted_delayed_reward(terms: Mapping[str, float], settings: PharosConfig) 
             )
         )
     )
+    if "time" in terms:  # added after v0's sum, so v0's arithmetic is untouched
+        total += settings.time_reward * terms["time"]
+    return total

@@ -2,7 +2,9 @@
 
 Overrides, all for speed on a straight road and with highway-env's semantics:
 - ``neighbour_vehicles``: 1-D search on x (a vehicle is in a lane when within half a lane width
-  plus 1 m of its centre, ``AbstractLane.on_lane(margin=1)``), no projection on every lane;
+  plus 1 m of its centre, ``AbstractLane.on_lane(margin=1)``), no projection on every lane; by
+  bisection in per-lane lists sorted by x, built once per physics frame (positions only change in
+  ``step``), with the linear search's tie rules, so the answers are the same vehicles;
 - ``step``: after highway-env's vehicle steps, zombies past the end wrap to the start, and only the
   robot's collisions are checked (highway-fast-v0 also skips zombie-zombie collisions).
 """
@@ -10,6 +12,7 @@ Overrides, all for speed on a straight road and with highway-env's semantics:
 from __future__ import annotations
 
 import math
+from bisect import bisect_left
 
 from highway_env.road.lane import StraightLane
 from highway_env.road.road import Road, RoadNetwork
@@ -28,6 +31,26 @@ class SegmentRoad(Road):
         self.length = float(length)
         self.robot = None
         self._on_lane_half_width = self.lane_width / 2 + 1.0
+        self._lane_tables: dict[int, tuple[list[float], list]] = {}
+        self._tables_for = -1  # len(self.vehicles) the tables were built for; -1: none built
+
+    def _lane_table(self, lane_id: int) -> tuple[list[float], list]:
+        """(x positions, vehicles) of the vehicles on lane ``lane_id``, sorted by x then list order."""
+        if self._tables_for != len(self.vehicles):
+            self._lane_tables = {}
+            self._tables_for = len(self.vehicles)
+        table = self._lane_tables.get(lane_id)
+        if table is None:
+            centre = self.lane_centres[lane_id]
+            half_width = self._on_lane_half_width
+            rows = sorted(
+                (float(v.position[0]), i, v)
+                for i, v in enumerate(self.vehicles)
+                if not abs(v.position[1] - centre) > half_width
+            )
+            table = ([row[0] for row in rows], [row[2] for row in rows])
+            self._lane_tables[lane_id] = table
+        return table
 
     def lane_id_at(self, y: float) -> int:
         """Closest lane to lateral position y; ties go to the lower id, as ``get_closest_lane_index``."""
@@ -35,25 +58,35 @@ class SegmentRoad(Road):
         return 0 if lane_id < 0 else min(lane_id, len(self.lanes) - 1)
 
     def neighbour_vehicles(self, vehicle, lane_index=None):
-        """(preceding, following) vehicle of ``vehicle`` in a lane, as ``Road.neighbour_vehicles``."""
+        """(preceding, following) vehicle of ``vehicle`` in a lane, as ``Road.neighbour_vehicles``.
+
+        Preceding: the nearest at x >= the vehicle's (of equal x, the last in ``self.vehicles``);
+        following: the nearest at x < it (of equal x, the first), the vehicle itself excluded.
+        """
         lane_index = lane_index or vehicle.lane_index
-        centre = self.lane_centres[lane_index[2]]
-        half_width = self._on_lane_half_width
+        xs, vs = self._lane_table(lane_index[2])
         s = vehicle.position[0]
-        s_front = s_rear = None
-        v_front = v_rear = None
-        for v in self.vehicles:
-            if v is vehicle:
-                continue
-            position = v.position
-            if abs(position[1] - centre) > half_width:
-                continue
-            s_v = position[0]
-            if s <= s_v:
-                if s_front is None or s_v <= s_front:
-                    s_front, v_front = s_v, v
-            elif s_rear is None or s_v > s_rear:
-                s_rear, v_rear = s_v, v
+        i = bisect_left(xs, s)
+        n = len(xs)
+        v_front = None
+        j = i
+        while j < n and vs[j] is vehicle:
+            j += 1
+        if j < n:
+            s_front = xs[j]
+            v_front = vs[j]
+            j += 1
+            while j < n and xs[j] == s_front:
+                if vs[j] is not vehicle:
+                    v_front = vs[j]
+                j += 1
+        v_rear = None
+        k = i - 1
+        if k >= 0:
+            s_rear = xs[k]
+            while k > 0 and xs[k - 1] == s_rear:
+                k -= 1
+            v_rear = vs[k]
         return v_front, v_rear
 
     def step(self, dt: float) -> None:
@@ -65,6 +98,7 @@ class SegmentRoad(Road):
                 self._wrap(vehicle)
         if robot is not None:
             self._robot_collisions(robot, dt)
+        self._tables_for = -1  # positions moved: rebuild the lane tables on the next query
 
     def _wrap(self, zombie) -> None:
         """Move a zombie that passed the end back to the start, far enough behind any vehicle in its lane

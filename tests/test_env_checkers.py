@@ -10,7 +10,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import envs  # noqa: F401
 
 
-@pytest.mark.parametrize("env_id", ["pharos-accel-v0", "pharos-multilane-v0"])
+@pytest.mark.parametrize("env_id", ["pharos-accel-v0", "pharos-multilane-v0", "pharos-accel-v1", "pharos-multilane-v1"])
 def test_gymnasium_env_checker(env_id):
     env = gym.make(env_id, render_mode="rgb_array")
     with warnings.catch_warnings():
@@ -18,7 +18,7 @@ def test_gymnasium_env_checker(env_id):
         gym_check_env(env.unwrapped, skip_render_check=False)
 
 
-@pytest.mark.parametrize("env_id", ["pharos-accel-v0", "pharos-multilane-v0"])
+@pytest.mark.parametrize("env_id", ["pharos-accel-v0", "pharos-multilane-v0", "pharos-accel-v1", "pharos-multilane-v1"])
 def test_stable_baselines3_env_checker(env_id):
     env = gym.make(env_id)
     with warnings.catch_warnings():

@@ -14,6 +14,8 @@ def test_ids_registered_with_string_entry_points():
     assert gym.spec("pharos-accel-v0").entry_point == "envs.acceleration_task:PharosAccelEnv"
     assert gym.spec("pharos-multilane-v0").entry_point == "envs.multilane_task:PharosMultilaneEnv"
     assert gym.spec("pharos-remote-v0").entry_point == "envs.remote.client:RemoteEnv"
+    assert gym.spec("pharos-accel-v1").entry_point == "envs.acceleration_task:PharosAccelV1Env"
+    assert gym.spec("pharos-multilane-v1").entry_point == "envs.multilane_task:PharosMultilaneV1Env"
 
 
 def test_reimport_and_reload_are_silent():
