@@ -23,7 +23,17 @@ from lab import seeding
 from lab.experiment import StrictModel, apply_overrides, load_experiment_data, validate_experiment
 from lab.plots import plot_runs_grid
 from lab.run_folder import RunFolder
-from lab.settling import Settling, SettlingCriterion, best_reachable_speed, settling_point
+from lab.settling import (
+    CLIMB_TO_FTPS,
+    NEAR_LIMIT_FTPS,
+    OVERSHOOT_FTPS,
+    Settling,
+    SettlingCriterion,
+    after_settling,
+    best_reachable_speed,
+    climb_accelerations,
+    settling_point,
+)
 from lab.statistics import bootstrap_ci, paired_relative_reduction
 from lab.sweep import JobResult, Log, default_log, make_jobs, read_results, run_sweep, slug, write_outputs
 from lab.trajectory_log import read_trajectory
@@ -34,12 +44,24 @@ from lab.yaml_io import load_yaml_file
 PAPER_RUNS = 12
 PAPER_SETTLING_FT = {"without bias": 4897.0, "with bias": 3436.0}
 PAPER_REDUCTION = 1 - 3436.0 / 4897.0
+#: section 3: after a reset "the average acceleration is in the region of 15 ft/s^2"
+PAPER_REACCELERATION_FTPS2 = 15.0
+#: the climb measures, per run: (CSV column, what it averages)
+CLIMBS = (
+    ("climb_first_lap_ftps2", "first lap"),
+    ("climb_first_reset_ftps2", "after the first reset"),
+    ("climb_later_resets_ftps2", "after later resets"),
+)
 
 
 class SettlingSection(StrictModel):
+    """The knobs of :class:`lab.settling.SettlingCriterion` (its docstring says what each means)."""
+
     band_ftps: float = Field(5.0, gt=0)
     min_stretch_ft: float = Field(1000.0, gt=0)
     max_excursion_steps: int = Field(3, ge=0)
+    max_overshoot_ftps: float | None = Field(None, ge=0)
+    max_departure_ft: float | None = Field(None, ge=0)
 
 
 class ReproduceConfig(StrictModel):
@@ -106,11 +128,15 @@ def reproduce(
 ) -> dict[str, Any]:
     """Train every run into ``out/runs`` and analyse into ``out``. With ``reanalyse=DIR``, train
     nothing: re-measure the runs of the sweep in ``DIR`` (for another settling criterion; the
-    trajectories do not depend on it) and write the analysis to ``out``."""
+    trajectories do not depend on it) and write the analysis to ``out``. ``DIR`` may hold more seeds
+    than ``config.runs``: the first ``config.runs`` from ``first_seed`` are re-measured, which is
+    exactly the smaller reproduction (each run depends only on its own seed)."""
     out = Path(out)
     experiments = condition_experiments(config, base)
     if reanalyse is not None:
-        results = [r for r in read_results(reanalyse) if r.group in experiments]
+        seeds = range(config.first_seed, config.first_seed + config.runs)
+        # the first N seeds of a larger sweep are the N-run reproduction: runs do not depend on each other
+        results = [r for r in read_results(reanalyse) if r.group in experiments and r.seed in seeds]
         missing = [r.run_dir for r in results if not RunFolder(r.run_dir).trajectory.exists()]
         if missing or len(results) != len(experiments) * config.runs:
             raise UserError(
@@ -123,17 +149,18 @@ def reproduce(
     return analyse(config, experiments, run_sweep(jobs, out, workers=config.workers, what="reproduction", log=log), out)
 
 
-def _target_speed(data: dict[str, Any]) -> tuple[float, float]:
-    """(speed limit, best reachable speed) of the base experiment's env."""
+def _target_speed(data: dict[str, Any]) -> tuple[float, float, float]:
+    """(speed limit, best reachable speed, decision interval) of the base experiment's env."""
     experiment = validate_experiment(data, check_env=False)
     env = experiment.make_env()
     try:
         unwrapped = env.unwrapped
         limit = float(unwrapped.speed_limit_ftps)
-        target = best_reachable_speed(limit, unwrapped.accelerations_ftps2, unwrapped.decision_interval_s)
+        interval = float(unwrapped.decision_interval_s)
+        target = best_reachable_speed(limit, unwrapped.accelerations_ftps2, interval)
     finally:
         env.close()
-    return limit, target
+    return limit, target, interval
 
 
 def analyse(
@@ -141,7 +168,7 @@ def analyse(
 ) -> dict[str, Any]:
     """Settling distances, the table, the figures; everything written to ``out``."""
     criterion = SettlingCriterion(**config.settling.model_dump())
-    limit, target = _target_speed(next(iter(experiments.values())))
+    limit, target, interval = _target_speed(next(iter(experiments.values())))
     rows = []
     trajectories: dict[str, list[tuple[int, dict, Settling]]] = {c: [] for c in config.conditions}
     for result in sorted(results, key=lambda r: (list(config.conditions).index(r.group), r.seed)):
@@ -155,6 +182,13 @@ def analyse(
             criterion=criterion,
         )
         total = float(columns["cumulative_distance_ft"][-1]) if len(columns["step"]) else 0.0
+        climbs = climb_accelerations(columns["speed_ftps"], columns["lap"], decision_interval_s=interval)
+        later = [a for a in climbs[2:] if a is not None]
+        after = (
+            after_settling(columns["speed_ftps"], columns["lap"], result.step_index, speed_limit_ftps=limit)
+            if result.settled
+            else None
+        )
         rows.append(
             {
                 "condition": condition,
@@ -163,6 +197,12 @@ def analyse(
                 "settling_distance_ft": result.distance_ft,
                 "distance_driven_ft": total,
                 "steps": int(columns["step"][-1]) if len(columns["step"]) else 0,
+                "climb_first_lap_ftps2": climbs[0] if climbs else None,
+                "climb_first_reset_ftps2": climbs[1] if len(climbs) > 1 else None,
+                "climb_later_resets_ftps2": float(np.mean(later)) if later else None,
+                "near_limit_share_after": after.share_near_limit if after else None,
+                "max_speed_after_ftps": after.max_speed_ftps if after else None,
+                "exceeded_after": after.exceeded if after else None,
                 "run_dir": str(run_dir),
             }
         )
@@ -170,6 +210,7 @@ def analyse(
     summary = summarise(config, rows)
     summary["speed_limit_ftps"] = limit
     summary["target_speed_ftps"] = target
+    summary["decision_interval_s"] = interval
     summary["criterion"] = config.settling.model_dump()
     write_outputs(out, rows=rows, csv_name="settling.csv", summary=summary, table=markdown_table(summary))
     figures = []
@@ -197,6 +238,8 @@ def summarise(config: ReproduceConfig, rows: list[dict[str, Any]]) -> dict[str, 
     """Per condition: mean/std/CI of settling distance; unsettled runs count at the distance they
     drove (a lower bound, marked) and are reported, never dropped."""
     rng = seeding.generator(config.first_seed, "analysis")
+    # the claims' bootstrap on a child of the analysis stream, so the intervals above stay put
+    claims_rng = np.random.default_rng(seeding.stream(config.first_seed, "analysis").spawn(1)[0])
     conditions: dict[str, Any] = {}
     values: dict[str, np.ndarray] = {}
     for condition in config.conditions:
@@ -215,6 +258,7 @@ def summarise(config: ReproduceConfig, rows: list[dict[str, Any]]) -> dict[str, 
             "ci95_ft": [low, high],
             "censored": settled < len(mine),
             "paper_mean_ft": PAPER_SETTLING_FT.get(condition),
+            "claims": claims(mine, claims_rng),
         }
     names = list(config.conditions)
     baseline = names[0]
@@ -227,8 +271,43 @@ def summarise(config: ReproduceConfig, rows: list[dict[str, Any]]) -> dict[str, 
         "first_seed": config.first_seed,
         "conditions": conditions,
         "reductions": reductions,
-        "paper": {"runs": PAPER_RUNS, "settling_ft": PAPER_SETTLING_FT, "reduction": PAPER_REDUCTION},
+        "paper": {
+            "runs": PAPER_RUNS,
+            "settling_ft": PAPER_SETTLING_FT,
+            "reduction": PAPER_REDUCTION,
+            "reacceleration_ftps2": PAPER_REACCELERATION_FTPS2,
+        },
+        "measures": {
+            "climb_to_ftps": CLIMB_TO_FTPS,
+            "near_limit_ftps": NEAR_LIMIT_FTPS,
+            "overshoot_ftps": OVERSHOOT_FTPS,
+        },
     }
+
+
+def claims(rows: list[dict[str, Any]], rng: np.random.Generator) -> dict[str, Any]:
+    """The section 3 claims over one condition's runs: each climb measure's mean (95% bootstrap CI)
+    and median over the runs that have it; after settling, the mean share of cruising time near the
+    limit and how many settled runs exceed it by more than ``OVERSHOOT_FTPS``."""
+    out: dict[str, Any] = {}
+    for column, _ in CLIMBS:
+        values = np.array([r[column] for r in rows if r.get(column) is not None], dtype=float)
+        out[column] = {
+            "runs": len(values),
+            "mean": float(values.mean()) if len(values) else float("nan"),
+            "median": float(np.median(values)) if len(values) else float("nan"),
+            "ci95": list(bootstrap_ci(values, rng)),
+        }
+    settled = [r for r in rows if r["settled"] and r.get("near_limit_share_after") is not None]
+    shares = np.array([r["near_limit_share_after"] for r in settled], dtype=float)
+    shares = shares[~np.isnan(shares)]
+    out["near_limit_share_after"] = {
+        "runs": len(shares),
+        "mean": float(shares.mean()) if len(shares) else float("nan"),
+        "ci95": list(bootstrap_ci(shares, rng)),
+    }
+    out["exceeded_after"] = {"runs": sum(bool(r["exceeded_after"]) for r in settled), "of": len(settled)}
+    return out
 
 
 def markdown_table(summary: dict[str, Any]) -> str:
@@ -255,4 +334,57 @@ def markdown_table(summary: dict[str, Any]) -> str:
     if any(c["censored"] for c in summary["conditions"].values()):
         lines.append("")
         lines.append("`>=`: some runs never settled within the budget; they count at the distance they drove.")
+    if all("claims" in c for c in summary["conditions"].values()):
+        lines.append("")
+        lines.extend(claims_table(summary))
     return "\n".join(lines) + "\n"
+
+
+def claims_table(summary: dict[str, Any]) -> list[str]:
+    """The paper's section 3 statements beside what the runs do (mean [95% CI], median)."""
+    names = list(summary["conditions"])
+    m = summary["measures"]
+    limit = summary.get("speed_limit_ftps", 66.0)
+    paper = summary["paper"]["reacceleration_ftps2"]
+    lines = [
+        "| section 3 measure | " + " | ".join(names) + " | paper |",
+        "|---|" + "---|" * len(names) + "---|",
+    ]
+    said = {
+        "climb_first_lap_ftps2": '"the first time ... it accelerates slowly"',
+        "climb_first_reset_ftps2": f'"accelerate quite rapidly", "in the region of {paper:.0f} ft/s²"',
+        "climb_later_resets_ftps2": f'"in the region of {paper:.0f} ft/s²"',
+    }
+    for column, what in CLIMBS:
+        cells = []
+        for name in names:
+            c = summary["conditions"][name]["claims"][column]
+            runs = summary["conditions"][name]["runs"]
+            cells.append(
+                f"{c['mean']:.1f} [{c['ci95'][0]:.1f}, {c['ci95'][1]:.1f}], median {c['median']:.1f}"
+                + (f" ({c['runs']}/{runs} runs)" if c["runs"] < runs else "")
+            )
+        lines.append(
+            f"| mean acceleration 0 → {m['climb_to_ftps']:.0f} ft/s, {what} (ft/s²) | "
+            + " | ".join(cells)
+            + f" | {said[column]} |"
+        )
+    cells = []
+    for name in names:
+        c = summary["conditions"][name]["claims"]["near_limit_share_after"]
+        cells.append(f"{100 * c['mean']:.0f}% [{100 * c['ci95'][0]:.0f}, {100 * c['ci95'][1]:.0f}]")
+    lines.append(
+        f"| cruising time within ±{m['near_limit_ftps']:g} ft/s of the {limit:g} ft/s limit after settling | "
+        + " | ".join(cells)
+        + ' | "once the robot reaches the speed limit it oscillates about that speed" |'
+    )
+    cells = []
+    for name in names:
+        c = summary["conditions"][name]["claims"]["exceeded_after"]
+        cells.append(f"{c['runs']}/{c['of']} settled runs")
+    lines.append(
+        f"| runs exceeding the limit by > {m['overshoot_ftps']:g} ft/s after settling | "
+        + " | ".join(cells)
+        + " | none (it oscillates about the limit) |"
+    )
+    return lines

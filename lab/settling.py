@@ -9,8 +9,9 @@ definition here allows for both:
   the limit. From rest, every reachable speed is a multiple of ``g = gcd(|a_i| * dt)`` over the
   commands ``a_i`` and the decision interval ``dt``; ``v* = floor(limit / g) * g``
   (65 ft/s for the paper's commands, a 66 ft/s limit and 0.5 s decisions).
-* **In band**: ``|speed - v*| <= band_ftps`` (default 5 ft/s, one +/-10 ft/s^2 command held for
-  0.5 s: the smallest correction that a single exploratory move can need).
+* **In band**: ``|speed - v*| <= band_ftps`` (default 2.5 ft/s, one 5 ft/s^2 command held for
+  0.5 s: 62.5, 65 and 67.5 ft/s for the paper's task, so steady cruising 5 ft/s under the limit,
+  at 60 ft/s, is *not* settled; the first definition's 5 ft/s band admitted it).
 * **Settled at distance D**: ``D`` is the first in-band step from which the speed stays in band
   over the next ``min_stretch_ft`` of road (default 1000 ft: about 31 decisions at 65 ft/s, in
   which the 10% exploration makes about three random moves, so the stretch shows the agent
@@ -24,6 +25,18 @@ definition here allows for both:
 
   The run must reach ``D + min_stretch_ft``; a streak cut short by the end of the run does not
   count.
+* **For good** (the paper: once at the limit "it oscillates about that speed"): a run that later
+  leaves the band is not settled before it left. After ``D``, for the rest of the run,
+
+  - the speed never exceeds ``v* + max_overshoot_ftps`` (default 20 ft/s: 85 ft/s is two +20
+    ft/s^2 moves above ``v*``, more than one exploratory move and its correction; a run that
+    "settles" and later speeds at 90 or 115 ft/s settles only after its last such speeding), and
+  - no departure from the band (consecutive out-of-band decisions, the climbs above excused)
+    covers more than ``max_departure_ft`` of road (default 1000 ft, the stretch: a run that drops
+    to a steady 50 ft/s, or leaves the band at the end of the run for that long, was not settled).
+
+  ``None`` turns either check off; ``SettlingCriterion.lenient()`` (5 ft/s band, both off) is the
+  first definition, kept for comparison (``configs/reproduce_lenient.yaml``).
 
 ``D`` is the robot's cumulative distance over the run (the x axis of Figures 4 and 5). A run
 that never settles reports ``settled=False`` and counts as such in every table.
@@ -41,11 +54,16 @@ import numpy as np
 
 @dataclass(frozen=True)
 class SettlingCriterion:
-    """The three knobs of the definition above, with the defaults it states."""
+    """The knobs of the definition above, with the defaults it states.
 
-    band_ftps: float = 5.0
+    ``SettlingCriterion.lenient()`` is the first definition (issue 15 found it too lenient: a 5 ft/s
+    band admits steady cruising at 60 ft/s, and a run could "settle" and later speed at 115 ft/s)."""
+
+    band_ftps: float = 2.5
     min_stretch_ft: float = 1000.0
     max_excursion_steps: int = 3
+    max_overshoot_ftps: float | None = 20.0
+    max_departure_ft: float | None = 1000.0
 
     def __post_init__(self) -> None:
         if not self.band_ftps > 0:
@@ -54,6 +72,15 @@ class SettlingCriterion:
             raise ValueError(f"min_stretch_ft must be > 0, got {self.min_stretch_ft}")
         if self.max_excursion_steps < 0:
             raise ValueError(f"max_excursion_steps must be >= 0, got {self.max_excursion_steps}")
+        if self.max_overshoot_ftps is not None and not self.max_overshoot_ftps >= 0:
+            raise ValueError(f"max_overshoot_ftps must be >= 0 or None, got {self.max_overshoot_ftps}")
+        if self.max_departure_ft is not None and not self.max_departure_ft >= 0:
+            raise ValueError(f"max_departure_ft must be >= 0 or None, got {self.max_departure_ft}")
+
+    @classmethod
+    def lenient(cls) -> SettlingCriterion:
+        """The first definition: a 5 ft/s band, a 1000 ft stretch, nothing asked of the rest of the run."""
+        return cls(band_ftps=5.0, max_overshoot_ftps=None, max_departure_ft=None)
 
 
 @dataclass(frozen=True)
@@ -117,10 +144,119 @@ def settling_point(
         run = 0 if (in_band[k] or excused[k]) else run + 1
         violation[k] = run > criterion.max_excursion_steps
     violations_before = np.r_[0, np.cumsum(violation)]  # violations in steps [0, k) at index k
-    for k in np.flatnonzero(in_band):
+    earliest = _first_step_after_leaving(distance, speed, in_band | excused, target_ftps, criterion)
+    for k in np.flatnonzero(in_band[earliest:]) + earliest:
         end = int(np.searchsorted(distance, distance[k] + criterion.min_stretch_ft))
         if end >= n:
             break
         if violations_before[end + 1] == violations_before[k]:
             return Settling(True, float(distance[k]), int(k))
     return Settling(False, None, None)
+
+
+def _first_step_after_leaving(
+    distance: np.ndarray, speed: np.ndarray, ok: np.ndarray, target_ftps: float, criterion: SettlingCriterion
+) -> int:
+    """The first step after the run's last speeding above ``v* + max_overshoot_ftps`` and after its
+    last departure (a streak of not-``ok`` steps) longer than ``max_departure_ft``: no settling
+    point can come before it (0 with both checks off)."""
+    earliest = 0
+    if criterion.max_overshoot_ftps is not None:
+        over = np.flatnonzero(speed > target_ftps + criterion.max_overshoot_ftps)
+        if len(over):
+            earliest = int(over[-1]) + 1
+    if criterion.max_departure_ft is not None:
+        bad = np.r_[False, ~ok, False].astype(np.int8)
+        starts = np.flatnonzero(np.diff(bad) == 1)
+        stops = np.flatnonzero(np.diff(bad) == -1)  # exclusive
+        for a, b in zip(starts, stops, strict=True):
+            before = distance[a - 1] if a > 0 else 0.0
+            if distance[b - 1] - before > criterion.max_departure_ft:
+                earliest = max(earliest, int(b))
+    return earliest
+
+
+# --- The paper's qualitative claims about the same trajectories (section 3) ------------------------
+#
+# "after having the robot's speed reset to zero, Icarus directs the robot to accelerate quite rapidly
+# over the range of speeds that it has previously covered (... the average acceleration is in the
+# region of 15 ft/s^2)" and "once the robot reaches the speed limit it oscillates about that speed".
+
+#: the climb from rest is measured up to this speed: the bottom of the paper's plotted plateau, below
+#: every speed a settled run holds (chosen here; the paper reads its 15 ft/s^2 "from the graphs")
+CLIMB_TO_FTPS = 60.0
+#: "about the limit": within one 5 ft/s^2 command held for 0.5 s of it (65 and 67.5 ft/s for 66)
+NEAR_LIMIT_FTPS = 2.5
+#: "exceeds the limit" after settling: by more than two +20 ft/s^2 moves' worth (86 ft/s for 66)
+OVERSHOOT_FTPS = 20.0
+
+
+def climb_accelerations(
+    speed_ftps: Sequence[float],
+    lap: Sequence[int],
+    *,
+    decision_interval_s: float,
+    climb_to_ftps: float = CLIMB_TO_FTPS,
+) -> list[float | None]:
+    """Per lap, the mean acceleration of its climb from rest: ``v / t`` at the first step whose speed
+    reaches ``climb_to_ftps`` (``t`` = decisions so far in the lap x the decision interval; every lap
+    starts at 0 ft/s and row ``j`` of a lap is the speed after ``j + 1`` decisions). ``None`` for a
+    lap that never gets there. Index 0 is the first lap, 1 the climb after the first reset, ..."""
+    speed = np.asarray(speed_ftps, dtype=float)
+    laps = np.asarray(lap)
+    if len(speed) != len(laps):
+        raise ValueError("speed and lap must have the same length")
+    if not decision_interval_s > 0:
+        raise ValueError(f"decision_interval_s must be > 0, got {decision_interval_s}")
+    out: list[float | None] = []
+    boundaries = np.flatnonzero(np.diff(laps)) + 1
+    for start, stop in zip(np.r_[0, boundaries], np.r_[boundaries, len(speed)], strict=True):
+        reached = np.flatnonzero(speed[start:stop] >= climb_to_ftps)
+        if len(reached) == 0:
+            out.append(None)
+        else:
+            j = int(reached[0])
+            out.append(float(speed[start + j] / ((j + 1) * decision_interval_s)))
+    return out
+
+
+@dataclass(frozen=True)
+class AfterSettling:
+    """How the speed behaves from the settling step to the end of the run."""
+
+    #: share of the cruising steps (each lap's climb from rest to ``climb_to_ftps`` left out) within
+    #: ``near_ftps`` of the limit; NaN if there are none
+    share_near_limit: float
+    #: the highest speed after settling
+    max_speed_ftps: float
+    #: some step after settling is more than ``overshoot_ftps`` above the limit
+    exceeded: bool
+
+
+def after_settling(
+    speed_ftps: Sequence[float],
+    lap: Sequence[int],
+    settle_index: int,
+    *,
+    speed_limit_ftps: float,
+    near_ftps: float = NEAR_LIMIT_FTPS,
+    overshoot_ftps: float = OVERSHOOT_FTPS,
+    climb_to_ftps: float = CLIMB_TO_FTPS,
+) -> AfterSettling:
+    """The paper's "oscillates about that speed", measured from step ``settle_index`` on."""
+    speed = np.asarray(speed_ftps, dtype=float)
+    laps = np.asarray(lap)
+    n = len(speed)
+    if not 0 <= settle_index < n:
+        raise ValueError(f"settle_index {settle_index} is not a step of the run (0..{n - 1})")
+    climbing = np.zeros(n, dtype=bool)
+    boundaries = np.flatnonzero(np.diff(laps)) + 1
+    for start, stop in zip(np.r_[0, boundaries], np.r_[boundaries, n], strict=True):
+        reached = np.flatnonzero(speed[start:stop] >= climb_to_ftps)
+        climbing[start : start + (int(reached[0]) if len(reached) else stop - start)] = True
+    after = np.arange(n) >= settle_index
+    cruise = after & ~climbing
+    near = np.abs(speed - speed_limit_ftps) <= near_ftps
+    share = float(near[cruise].mean()) if cruise.any() else float("nan")
+    top = float(speed[after].max())
+    return AfterSettling(share, top, bool(top > speed_limit_ftps + overshoot_ftps))

@@ -1,5 +1,6 @@
 """`icarus reproduce` end to end on a tiny budget, and the summary's treatment of unsettled runs."""
 
+import csv
 import json
 from pathlib import Path
 
@@ -9,6 +10,14 @@ from lab.cli import main
 from lab.reproduction import ReproduceConfig, markdown_table, summarise
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+class _Nan:
+    def __eq__(self, other):
+        return isinstance(other, float) and other != other
+
+
+ANY_NAN = _Nan()
 
 
 def test_tiny_reproduction_writes_table_csv_and_figures(tmp_path, capsys):
@@ -21,10 +30,22 @@ def test_tiny_reproduction_writes_table_csv_and_figures(tmp_path, capsys):
     assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "| without bias | " in printed and "| with bias vs without bias | " in printed
+    assert "| mean acceleration 0 → 60 ft/s, after the first reset (ft/s²) | " in printed
+    assert "| runs exceeding the limit by > 20 ft/s after settling | " in printed
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs_per_condition"] == 2 and summary["target_speed_ftps"] == 65.0
     rows = (out / "settling.csv").read_text().splitlines()
     assert len(rows) == 1 + 4 and rows[0].startswith("condition,seed,settled,settling_distance_ft")
+    assert "climb_first_reset_ftps2" in rows[0] and "exceeded_after" in rows[0]
+    # Every climb from rest that reaches 60 ft/s does so at between 0 and 20 ft/s^2 (the largest
+    # command); a lap that never gets there (common on a first lap without bias) has no value.
+    table = list(csv.DictReader((out / "settling.csv").open()))
+    climbs = [float(r[c]) for r in table for c in ("climb_first_lap_ftps2", "climb_first_reset_ftps2") if r[c]]
+    assert climbs and all(0 < a <= 20 for a in climbs)
+    assert summary["conditions"]["with bias"]["claims"]["climb_first_reset_ftps2"]["runs"] == sum(
+        1 for r in table if r["condition"] == "with bias" and r["climb_first_reset_ftps2"]
+    )
+    assert summary["decision_interval_s"] == 0.5
     # Same seeds in both conditions; every run drove its 3 laps.
     for _condition, folder in (("without bias", "without_bias"), ("with bias", "with_bias")):
         for seed in (0, 1):
@@ -103,3 +124,65 @@ def test_reproduce_config_errors_are_one_line(tmp_path, capsys):
     config.write_text("experiment: accel.yaml\nruns: 0\n")
     assert main(["reproduce", "--config", str(config)]) == 2
     assert capsys.readouterr().err == f"icarus: error: {config}: runs: Input should be greater than 0 (got 0)\n"
+
+
+def test_claims_average_the_climbs_and_count_overshooting_runs():
+    config = ReproduceConfig(experiment="x.yaml", runs=2)
+    base = {"settling_distance_ft": 1000.0, "distance_driven_ft": 9000.0, "settled": True}
+    rows = [
+        {
+            **base,
+            "condition": "without bias",
+            "seed": 0,
+            "climb_first_lap_ftps2": 2.0,
+            "climb_first_reset_ftps2": 6.0,
+            "climb_later_resets_ftps2": 8.0,
+            "near_limit_share_after": 0.5,
+            "exceeded_after": True,
+        },
+        {
+            **base,
+            "condition": "without bias",
+            "seed": 1,
+            "climb_first_lap_ftps2": 4.0,
+            "climb_first_reset_ftps2": None,
+            "climb_later_resets_ftps2": 10.0,
+            "near_limit_share_after": 0.7,
+            "exceeded_after": False,
+        },
+        {
+            **base,
+            "condition": "with bias",
+            "seed": 0,
+            "climb_first_lap_ftps2": 9.0,
+            "climb_first_reset_ftps2": 12.0,
+            "climb_later_resets_ftps2": 14.0,
+            "near_limit_share_after": 0.9,
+            "exceeded_after": False,
+        },
+        {
+            **base,
+            "condition": "with bias",
+            "seed": 1,
+            "settled": False,
+            "settling_distance_ft": None,
+            "climb_first_lap_ftps2": 11.0,
+            "climb_first_reset_ftps2": 14.0,
+            "climb_later_resets_ftps2": 16.0,
+            "near_limit_share_after": None,
+            "exceeded_after": None,
+        },
+    ]
+    summary = summarise(config, rows)
+    without = summary["conditions"]["without bias"]["claims"]
+    assert without["climb_first_lap_ftps2"]["mean"] == pytest.approx(3.0)
+    assert without["climb_first_reset_ftps2"] == {"runs": 1, "mean": 6.0, "median": 6.0, "ci95": [ANY_NAN, ANY_NAN]}
+    assert without["near_limit_share_after"]["mean"] == pytest.approx(0.6)
+    assert without["exceeded_after"] == {"runs": 1, "of": 2}
+    biased = summary["conditions"]["with bias"]["claims"]
+    assert biased["exceeded_after"] == {"runs": 0, "of": 1}  # the unsettled run is not counted
+    assert biased["near_limit_share_after"]["mean"] == pytest.approx(0.9)
+    table = markdown_table(summary)
+    assert "| mean acceleration 0 → 60 ft/s, first lap (ft/s²) | 3.0 [" in table
+    assert "median 6.0 (1/2 runs) |" in table
+    assert "| runs exceeding the limit by > 20 ft/s after settling | 1/2 settled runs | 0/1 settled runs |" in table

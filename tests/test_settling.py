@@ -3,7 +3,16 @@
 import numpy as np
 import pytest
 
-from lab.settling import SettlingCriterion, best_reachable_speed, settling_point
+from lab.settling import (
+    SettlingCriterion,
+    after_settling,
+    best_reachable_speed,
+    climb_accelerations,
+    settling_point,
+)
+
+#: the first definition (5 ft/s band, nothing asked after the stretch): the tests below written for it
+LENIENT = SettlingCriterion.lenient()
 
 
 def lap_of(speeds, *, start_ft=0.0, dt=0.5, lap=0):
@@ -31,7 +40,7 @@ def test_steady_cruise_settles_where_the_band_is_first_entered():
     # Accelerate 0 -> 65 in steps of 10/5 ft/s, then cruise at 65 for 60 steps (1950 ft).
     ramp = [10, 20, 30, 40, 50, 60, 65]
     d, v, lap = lap_of(ramp + [65] * 60)
-    result = settling_point(d, v, lap, target_ftps=65)
+    result = settling_point(d, v, lap, target_ftps=65, criterion=LENIENT)
     assert result.settled
     assert result.step_index == 5  # 60 ft/s is the first speed within 5 ft/s of 65
     assert result.distance_ft == pytest.approx(d[5])
@@ -43,7 +52,7 @@ def test_short_exploratory_dips_do_not_unsettle():
     for k in (10, 30, 50):  # one random -20 ft/s^2 move: 55 ft/s for one step, then back
         cruise[k] = 55
     d, v, lap = lap_of([30, 60, *cruise])
-    result = settling_point(d, v, lap, target_ftps=65)
+    result = settling_point(d, v, lap, target_ftps=65, criterion=LENIENT)
     assert result.step_index == 1
 
 
@@ -71,7 +80,7 @@ def test_the_climb_after_each_lap_reset_is_excused():
     lap1 = lap_of(climb + [65] * 100, start_ft=lap0[0][-1], lap=1)
     lap2 = lap_of(climb + [65] * 100, start_ft=lap1[0][-1], lap=2)
     d, v, lap = join(lap0, lap1, lap2)
-    assert settling_point(d, v, lap, target_ftps=65).step_index == 4
+    assert settling_point(d, v, lap, target_ftps=65, criterion=LENIENT).step_index == 4
 
 
 def test_dawdling_after_a_reset_is_not_a_climb():
@@ -81,7 +90,7 @@ def test_dawdling_after_a_reset_is_not_a_climb():
     lap0 = lap_of(climb + [65] * 20, lap=0)
     lap1 = lap_of([10] + [20] * 10 + [40, 60] + [65] * 100, start_ft=lap0[0][-1], lap=1)
     d, v, lap = join(lap0, lap1)
-    result = settling_point(d, v, lap, target_ftps=65)
+    result = settling_point(d, v, lap, target_ftps=65, criterion=LENIENT)
     assert result.step_index == len(lap0[0]) + 12  # lap 1's first in-band step (60 ft/s)
 
 
@@ -90,7 +99,7 @@ def test_a_finished_lap_that_never_reaches_the_band_excuses_nothing():
     lap0 = lap_of(np.linspace(1, 50, 200), lap=0)
     lap1 = lap_of([20, 40, 60] + [65] * 60, start_ft=lap0[0][-1], lap=1)
     d, v, lap = join(lap0, lap1)
-    result = settling_point(d, v, lap, target_ftps=65)
+    result = settling_point(d, v, lap, target_ftps=65, criterion=LENIENT)
     assert result.step_index == len(lap0[0]) + 2
     assert result.distance_ft == pytest.approx(lap0[0][-1] + 0.5 * (20 + 40 + 60))
 
@@ -111,3 +120,98 @@ def test_criterion_knobs_change_the_answer_as_documented():
     assert settling_point(d, v, lap, target_ftps=65, criterion=loose).step_index == 0
     with pytest.raises(ValueError, match="band_ftps must be > 0"):
         SettlingCriterion(band_ftps=0)
+
+
+def test_climb_acceleration_of_each_lap_from_rest():
+    # Lap 0 dawdles: +5 ft/s^2 for 24 decisions reaches 60 ft/s after 12 s (5 ft/s^2); lap 1 climbs
+    # at +20 ft/s^2 (10 ft/s a decision): 60 ft/s after 6 decisions = 3 s, 20 ft/s^2; lap 2 holds
+    # 0 ft/s for 4 decisions (braking at a standstill) then climbs the same: 60 / 5 s = 12 ft/s^2;
+    # lap 3 never reaches 60 ft/s.
+    lap0 = lap_of([2.5 * (k + 1) for k in range(24)] + [65] * 5, lap=0)
+    lap1 = lap_of([10, 20, 30, 40, 50, 60, 65], start_ft=lap0[0][-1], lap=1)
+    lap2 = lap_of([0] * 4 + [10, 20, 30, 40, 50, 60], start_ft=lap1[0][-1], lap=2)
+    lap3 = lap_of([10, 20, 30, 40, 50], start_ft=lap2[0][-1], lap=3)
+    _d, v, lap = join(lap0, lap1, lap2, lap3)
+    climbs = climb_accelerations(v, lap, decision_interval_s=0.5)
+    assert climbs[:3] == pytest.approx([5.0, 20.0, 12.0]) and climbs[3] is None
+    # Overshooting the threshold counts the speed reached: 0 -> 70 in 3.5 s is 20 ft/s^2.
+    _d, v, lap = lap_of([10, 20, 30, 40, 50, 60, 70])
+    assert climb_accelerations(v, lap, decision_interval_s=0.5, climb_to_ftps=65)[0] == pytest.approx(20.0)
+    with pytest.raises(ValueError, match="decision_interval_s"):
+        climb_accelerations(v, lap, decision_interval_s=0)
+
+
+def test_after_settling_share_near_the_limit_and_overshoot():
+    # From step 3: 65, 67.5, 60, 65 (3 of 4 within 2.5 ft/s of 66), then a reset whose climb
+    # (10..50) is left out, then 65, 90: 4 of 6 cruising steps near the limit, 90 > 66 + 20.
+    lap0 = lap_of([20, 40, 60, 65, 67.5, 60, 65], lap=0)
+    lap1 = lap_of([10, 30, 50, 65, 90], start_ft=lap0[0][-1], lap=1)
+    _d, v, lap = join(lap0, lap1)
+    result = after_settling(v, lap, 3, speed_limit_ftps=66)
+    assert result.share_near_limit == pytest.approx(4 / 6)
+    assert result.max_speed_ftps == 90 and result.exceeded
+    calm = after_settling(v[:-1], lap[:-1], 3, speed_limit_ftps=66)
+    assert calm.share_near_limit == pytest.approx(4 / 5) and not calm.exceeded
+    with pytest.raises(ValueError, match="not a step of the run"):
+        after_settling(v, lap, len(v), speed_limit_ftps=66)
+
+
+def test_steady_cruise_at_60_is_settled_only_under_the_lenient_band():
+    # Issue 15: a run "settled" at 544 ft while holding 60 ft/s, 6 ft/s under the limit. 60 is
+    # within 5 ft/s of v* = 65 but not within 2.5.
+    d, v, lap = lap_of([10, 20, 30, 40, 50, 60] + [60] * 200)
+    assert settling_point(d, v, lap, target_ftps=65, criterion=LENIENT).step_index == 5
+    assert not settling_point(d, v, lap, target_ftps=65).settled
+    # Once it moves up to 65 and holds it, it settles there (62.5 and 67.5 are in band too).
+    d, v, lap = lap_of([10, 20, 30, 40, 50, 60] + [60] * 40 + [62.5, 65, 67.5, 65] * 30)
+    assert settling_point(d, v, lap, target_ftps=65).step_index == 46
+
+
+def test_a_post_settling_excursion_to_115_moves_the_settling_point_past_it():
+    # Issue 15 (Figure 4, seed 0): "settles", holds 65 for 2000 ft, later climbs to 115 ft/s, then
+    # comes back to 65 and holds it to the end.
+    climb = [10, 20, 30, 40, 50, 60, 65]
+    excursion = [75, 85, 95, 105, 115, 115, 105, 95, 85, 75]
+    speeds = climb + [65] * 62 + excursion + [65] * 80
+    d, v, lap = lap_of(speeds)
+    lenient = settling_point(d, v, lap, target_ftps=65, criterion=LENIENT)
+    assert lenient.step_index == 5  # 60 ft/s: the first step within 5 ft/s, and 2000 ft in band follow
+    strict = settling_point(d, v, lap, target_ftps=65)
+    back = len(climb) + 62 + len(excursion)
+    assert strict.settled and strict.step_index == back
+    # Only the speeding check catches it here (the 10-step excursion covers 475 ft < 1000 ft):
+    no_overshoot = SettlingCriterion(max_overshoot_ftps=None)
+    assert settling_point(d, v, lap, target_ftps=65, criterion=no_overshoot).step_index == 6
+    # A run that ends in such an excursion never settles; 85 ft/s (= v* + 20) is allowed.
+    d, v, lap = lap_of(climb + [65] * 62 + [75, 85, 95, 105, 115] * 2)
+    assert not settling_point(d, v, lap, target_ftps=65).settled
+    d, v, lap = lap_of(climb + [65] * 62 + [75, 85, 75, 65] + [65] * 40)
+    assert settling_point(d, v, lap, target_ftps=65).step_index == 6
+
+
+def test_leaving_the_band_for_good_is_not_settled():
+    # In band for 1500 ft, then a steady 50 ft/s to the end: the lenient definition settles at the
+    # start, the new one never (a 2000 ft departure > 1000 ft), unless max_departure_ft is off.
+    d, v, lap = lap_of([20, 40, 60] + [65] * 46 + [50] * 80)
+    assert settling_point(d, v, lap, target_ftps=65, criterion=LENIENT).step_index == 2
+    assert not settling_point(d, v, lap, target_ftps=65).settled
+    off = SettlingCriterion(max_departure_ft=None)
+    assert settling_point(d, v, lap, target_ftps=65, criterion=off).step_index == 3
+    # After the stretch, a departure of 40 steps at 50 ft/s (1000 ft) that comes back is tolerated;
+    # one of 41 steps (1025 ft) is leaving: the settling point moves past it.
+    for steps, expected in ((40, 3), (41, 3 + 46 + 41)):
+        d, v, lap = lap_of([20, 40, 60] + [65] * 46 + [50] * steps + [65] * 40)
+        assert settling_point(d, v, lap, target_ftps=65).step_index == expected
+    # A lap reset's climb is not a departure, however long the lap's climb.
+    lap0 = lap_of([20, 40, 60] + [65] * 60, lap=0)
+    lap1 = lap_of([2.5 * (k + 1) for k in range(25)] + [65] * 60, start_ft=lap0[0][-1], lap=1)
+    d, v, lap = join(lap0, lap1)
+    assert settling_point(d, v, lap, target_ftps=65).step_index == 3
+
+
+def test_new_knobs_reject_bad_values():
+    with pytest.raises(ValueError, match="max_overshoot_ftps must be >= 0 or None"):
+        SettlingCriterion(max_overshoot_ftps=-1)
+    with pytest.raises(ValueError, match="max_departure_ft must be >= 0 or None"):
+        SettlingCriterion(max_departure_ft=-5)
+    assert SettlingCriterion.lenient() == SettlingCriterion(5.0, 1000.0, 3, None, None)
