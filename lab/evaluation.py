@@ -16,7 +16,6 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from icarus.atomic import atomic_write
 from icarus.errors import UserError
 from icarus.sb3_surface import lap_completed
 from lab.experiment import ExperimentConfig, load_experiment_config
@@ -177,29 +176,42 @@ def resolve_target(target: Path, config_path: Path | None) -> tuple[ExperimentCo
 
 
 def evaluate_target(
-    target: Path, *, episodes: int, seed: int, config_path: Path | None = None, video_dir: Path | None = None
+    target: Path,
+    *,
+    episodes: int,
+    seed: int,
+    config_path: Path | None = None,
+    video_dir: Path | None = None,
+    speed_up: float = 1.0,
 ) -> dict[str, Any]:
+    """Greedy episodes of the model ``target`` names; with ``video_dir``, each filmed
+    (:mod:`lab.video`: GIFs with a readout and a strip map at ``speed_up`` times real time, and
+    MP4s where moviepy is installed)."""
     config, model_path, default_out = resolve_target(target, config_path)
+    readout = None
+    if video_dir is not None:
+        from lab import video
+
+        video.quiet_headless_rendering()
     env = config.make_env(render_mode="rgb_array" if video_dir else None)
     videos: list[Path] = []
     try:
+        if video_dir is not None:
+            env, readout = video.video_env(env, Path(video_dir), speed_up=speed_up)
         agent = load_agent(config, model_path, env)
         summaries = []
         for k in range(episodes):
-            frames: list[np.ndarray] = []
-            grab = None
-            if video_dir is not None:
-
-                def grab(*_seen, frames=frames):  # the frame after the reset and after every step
-                    frames.append(env.render())
-
-            summaries.append(run_episode(agent, env, seed=seed + k, deterministic=True, on_step=grab, on_reset=grab))
-            if video_dir is not None:
+            summaries.append(run_episode(agent, env, seed=seed + k, deterministic=True))
+            if readout is not None:
                 videos.append(
-                    write_gif(frames, Path(video_dir) / f"episode_{k}.gif", fps=env.metadata.get("render_fps", 4))
+                    video.write_gif(
+                        readout.frames, Path(video_dir) / f"episode_{k}.gif", duration_ms=readout.frame_duration_ms
+                    )
                 )
     finally:
         env.close()
+    if video_dir is not None:
+        videos += sorted(Path(video_dir).glob("video-episode-*.mp4"))
     return {"episodes": summaries, "model_path": model_path, "default_out": default_out, "videos": videos}
 
 
@@ -209,15 +221,3 @@ def load_agent(config: ExperimentConfig, model_path: Path, env):
         return config.algorithm.load(model_path, env)
     except (ValueError, OSError, KeyError) as error:
         raise UserError(f"cannot load {model_path}: {error}") from None
-
-
-def write_gif(frames: list[np.ndarray], path: Path, *, fps: float) -> Path:
-    """Frames from highway-env's offscreen renderer as an animated GIF (Pillow)."""
-    from PIL import Image
-
-    if not frames:
-        raise UserError("no frame was rendered")
-    images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
-    with atomic_write(path, "wb") as handle:
-        images[0].save(handle, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
-    return path

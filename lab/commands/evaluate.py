@@ -10,7 +10,8 @@ EXAMPLES = """\
 examples:
   icarus evaluate runs/accel-0
   icarus evaluate runs/accel-0/checkpoints/model_4000_steps.npz --episodes 5
-  icarus evaluate runs/accel-0 --video videos/accel      # one animated GIF per episode
+  icarus evaluate runs/accel-0 --video videos/accel      # one animated GIF per episode, real time
+  icarus evaluate runs/accel-0 --video videos/accel --speed-up 4   # 4x real time
 """
 
 
@@ -30,7 +31,20 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--episodes", type=int, default=3, help="episodes to drive (default: %(default)s)")
     parser.add_argument("--seed", type=int, default=0, help="episode k is reset with seed+k (default: %(default)s)")
     parser.add_argument("--config", type=Path, help="experiment file, for a model file outside its run folder")
-    parser.add_argument("--video", type=Path, metavar="DIR", help="write each episode as an animated GIF in DIR")
+    parser.add_argument(
+        "--video",
+        type=Path,
+        metavar="DIR",
+        help="film each episode in DIR: an animated GIF with a readout (time, speed, limit, lap, command, "
+        "filter) and a strip map of the segment; an MP4 too where moviepy is installed",
+    )
+    parser.add_argument(
+        "--speed-up",
+        type=float,
+        default=1.0,
+        metavar="X",
+        help="video playback at X times real time (default: %(default)g, real time)",
+    )
     parser.add_argument("--out", type=Path, help="JSON summary file (default: RUN/evaluation.json)")
     parser.set_defaults(func=run)
 
@@ -42,8 +56,15 @@ def run(args: argparse.Namespace) -> int:
 
     if args.episodes < 1:
         raise UserError(f"--episodes must be at least 1, got {args.episodes}")
+    if not args.speed_up > 0:
+        raise UserError(f"--speed-up must be positive, got {args.speed_up}")
     result = evaluate_target(
-        args.target, episodes=args.episodes, seed=args.seed, config_path=args.config, video_dir=args.video
+        args.target,
+        episodes=args.episodes,
+        seed=args.seed,
+        config_path=args.config,
+        video_dir=args.video,
+        speed_up=args.speed_up,
     )
     summaries = result["episodes"]
     print(
@@ -71,6 +92,11 @@ def run(args: argparse.Namespace) -> int:
     }
     if result["videos"]:
         payload["videos"] = [str(v) for v in result["videos"]]
+        from lab.video import mp4_available
+
+        pace = "real time" if args.speed_up == 1 else f"{args.speed_up:g}x real time"
+        note = "" if mp4_available() else " (GIF only: install moviepy for MP4)"
+        print(f"videos at {pace} in {args.video}: {', '.join(v.name for v in result['videos'])}{note}")
     atomic_write_text(out, json.dumps(payload, indent=2) + "\n")
     print(f"written to {out}")
     return 0
