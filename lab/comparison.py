@@ -104,15 +104,17 @@ def reanalyse(config: CompareConfig, source: Path, out: Path) -> dict[str, Any]:
     return analyse(config, read_results(source), Path(out))
 
 
-def _curve(run_dir: str, lap_time_limit: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(timesteps, mean lap time with unfinished laps at the limit, mean speed) of one run."""
+def _curve(run_dir: str, lap_time_limit: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(timesteps, mean lap time with unfinished laps at the limit, mean speed, whether a lap of
+    that evaluation did not finish) of one run."""
     with np.load(RunFolder(run_dir).evaluations) as data:
         steps = data["timesteps"].astype(float)
         laps = data["lap_times"].astype(float)
         speeds = data["mean_speeds"].astype(float)
+    unfinished = np.isnan(laps).any(axis=1)
     if lap_time_limit is not None:
         laps = np.where(np.isnan(laps), lap_time_limit, laps)
-    return steps, laps.mean(axis=1), np.nanmean(speeds, axis=1)
+    return steps, laps.mean(axis=1), np.nanmean(speeds, axis=1), unfinished
 
 
 def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[str, Any]:
@@ -125,10 +127,10 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
     reference_lap = float(np.mean(reference_laps))
     good_lap = reference_lap * (1 + config.tolerance)
     rows = []
-    curves: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {m: [] for m in config.methods}
+    curves: dict[str, list[tuple[np.ndarray, ...]]] = {m: [] for m in config.methods}
     for r in results:
-        steps, laps, speeds = _curve(r.run_dir, lap_limit)
-        curves[r.group].append((steps, laps, speeds))
+        steps, laps, speeds, unfinished = _curve(r.run_dir, lap_limit)
+        curves[r.group].append((steps, laps, speeds, unfinished))
         reached = np.nonzero(laps <= good_lap)[0]
         final = r.final
         rows.append(
@@ -179,14 +181,26 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
         "dqn_to_icarus_steps_ratio": ratio,
     }
     write_outputs(out, rows=rows, csv_name="comparison.csv", summary=summary, table=markdown_table(summary))
-    plot_learning_curves(curves, out / "learning_curves.png", reference_lap=reference_lap, title=config.name)
+    plot_learning_curves(
+        curves,
+        out / "learning_curves.png",
+        reference_lap=reference_lap,
+        title=config.name,
+        speed_limit_ftps=_env_fact(config, "speed_limit_ftps"),
+        lap_time_limit_s=lap_limit,
+    )
     return summary
 
 
 def _lap_time_limit(config: CompareConfig) -> float | None:
+    return _env_fact(config, "max_lap_time_s")
+
+
+def _env_fact(config: CompareConfig, name: str) -> float | None:
+    """A task fact of the comparison's env (``max_lap_time_s``, ``speed_limit_ftps``), None without it."""
     env = make_env(config.env.id, config.env.config)
     try:
-        return getattr(env.unwrapped, "max_lap_time_s", None)
+        return getattr(env.unwrapped, name, None)
     finally:
         env.close()
 

@@ -92,39 +92,208 @@ def plot_runs_grid(
 
 def speed_limit_of_run(run_dir: Path) -> float | None:
     """The speed limit of the run's env (None for an env without one)."""
+    return env_facts_of_run(run_dir)["speed_limit_ftps"]
+
+
+def env_facts_of_run(run_dir: Path) -> dict[str, float | None]:
+    """The task facts of the run's env the plots draw (None where the env has no such fact)."""
     from lab.experiment import load_experiment_config
 
     config = load_experiment_config(RunFolder(run_dir).config, check_env=False)
     env = config.make_env()
     try:
-        return getattr(env.unwrapped, "speed_limit_ftps", None)
+        names = ("speed_limit_ftps", "segment_length_ft", "decision_interval_s")
+        return {name: getattr(env.unwrapped, name, None) for name in names}
     finally:
         env.close()
 
 
-def plot_learning_curves(curves, out: Path, *, reference_lap: float, title: str) -> Path:
-    fig = Figure(figsize=(9, 3.6))
+#: ``icarus plot`` adds the lap-time-per-lap figure for runs of at least this many laps, where the
+#: speed-versus-distance figure gets too dense to read lap by lap
+LAP_PLOT_MIN_LAPS = 5
+
+
+def lap_table(columns: Mapping[str, np.ndarray], segment_length_ft: float | None) -> list[dict[str, float | str]]:
+    """One entry per lap of a trajectory log: ``lap``, ``steps`` and how it ended (``end``):
+    "finished" (reached the segment's end), "crashed", "timed out" (the lap-time limit) or
+    "cut off" (the log stops inside it: the step budget ended, or a resume restarted from an earlier
+    checkpoint)."""
+    laps = np.asarray(columns["lap"]).astype(int)
+    table = []
+    for lap in np.unique(laps):
+        rows = np.flatnonzero(laps == lap)
+        last = rows[-1]
+        if columns["terminated"][last] or columns["truncated"][last]:
+            if columns["crashed"][last]:
+                end = "crashed"
+            elif segment_length_ft is None or columns["position_ft"][last] >= segment_length_ft:
+                end = "finished"
+            else:
+                end = "timed out"
+        else:
+            end = "cut off"
+        table.append({"lap": int(lap), "steps": len(rows), "end": end})
+    return table
+
+
+def lap_times_figure(
+    table: Sequence[Mapping[str, float | str]],
+    *,
+    decision_interval_s: float,
+    title: str,
+    reference_lap_s: float | None = None,
+) -> Figure:
+    """Lap time against lap number; laps that did not finish as crosses at their length so far."""
+    fig = Figure(figsize=(8, 3.2))
+    ax = fig.add_subplot()
+    lap = np.array([row["lap"] for row in table], dtype=float)
+    seconds = np.array([row["steps"] for row in table], dtype=float) * decision_interval_s
+    finished = np.array([row["end"] == "finished" for row in table])
+    ax.plot(lap[finished], seconds[finished], marker="o", markersize=3, linewidth=0.8, label="finished lap")
+    for end, color in (("crashed", "tab:red"), ("timed out", "tab:orange"), ("cut off", "tab:gray")):
+        mask = np.array([row["end"] == end for row in table])
+        if mask.any():
+            ax.plot(lap[mask], seconds[mask], linestyle="none", marker="x", color=color, label=f"{end} (time so far)")
+    if reference_lap_s is not None:
+        ax.axhline(reference_lap_s, color="tab:red", linestyle="--", linewidth=0.8, label="segment at the speed limit")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("lap")
+    ax.set_ylabel("lap time (s)")
+    ax.set_ylim(bottom=0)
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def plot_lap_times(run_dir: Path, out: Path | None = None) -> Path:
+    """Write the lap-time-per-lap figure of a run folder (``lap_times.png``); returns its path."""
+    run = RunFolder(run_dir)
+    columns = read_trajectory(run.trajectory)
+    facts = env_facts_of_run(run.path)
+    table = lap_table(columns, facts["segment_length_ft"])
+    finished = sum(row["end"] == "finished" for row in table)
+    reference = None
+    if facts["segment_length_ft"] and facts["speed_limit_ftps"]:
+        reference = facts["segment_length_ft"] / facts["speed_limit_ftps"]
+    fig = lap_times_figure(
+        table,
+        decision_interval_s=facts["decision_interval_s"] or 1.0,
+        title=f"{run.path.name}: lap time per lap ({finished} of {len(table)} laps finished)",
+        reference_lap_s=reference,
+    )
+    return save_figure(fig, out or run.lap_plot)
+
+
+def plot_run_figures(run_dir: Path, out: Path | None = None) -> list[Path]:
+    """What ``icarus plot`` writes: the speed-versus-distance figure, and for a run of at least
+    ``LAP_PLOT_MIN_LAPS`` laps the lap-time-per-lap figure (beside ``out`` when it is given)."""
+    written = [plot_run(run_dir, out)]
+    columns = read_trajectory(RunFolder(run_dir).trajectory)
+    if len(np.unique(columns["lap"])) >= LAP_PLOT_MIN_LAPS:
+        lap_out = None if out is None else Path(out).with_name(Path(out).stem + "_lap_times" + Path(out).suffix)
+        written.append(plot_lap_times(run_dir, lap_out))
+    return written
+
+
+def learning_curves_figure(
+    curves: Mapping[str, Sequence[tuple[np.ndarray, ...]]],
+    *,
+    reference_lap: float,
+    title: str,
+    speed_limit_ftps: float | None = None,
+    lap_time_limit_s: float | None = None,
+) -> Figure:
+    """Greedy lap time and mean speed against training steps, per method: the mean over its runs,
+    a 95% band (1.96 standard errors) only where there are at least two runs, n in the legend and
+    the title, a cross on each evaluation in which a lap did not finish (its lap time is counted
+    at the lap-time limit, ``lap_time_limit_s``), and the speed limit on the speed panel.
+
+    :param curves: method -> one ``(steps, lap_time_s, mean_speed_ftps[, unfinished])`` per run
+        (``unfinished``: per evaluation, whether one of its laps did not finish)
+    """
+    fig = Figure(figsize=(9, 3.8))
     ax_lap, ax_speed = fig.subplots(1, 2)
+    counts = {method: len(runs) for method, runs in curves.items() if runs}
+    marked = False
     for method, runs in curves.items():
         if not runs:
             continue
         length = min(len(r[0]) for r in runs)
         steps = runs[0][0][:length]
+        n = len(runs)
+        unfinished = np.zeros(length, dtype=bool)
+        for run in runs:
+            if len(run) > 3:
+                unfinished |= np.asarray(run[3][:length], dtype=bool)
         for ax, index in ((ax_lap, 1), (ax_speed, 2)):
-            values = np.array([r[index][:length] for r in runs])
+            values = np.array([r[index][:length] for r in runs], dtype=float)
             mean = np.nanmean(values, axis=0)
-            (line,) = ax.plot(steps, mean, label=method, linewidth=1.2)
-            if len(runs) > 1:
-                sem = np.nanstd(values, axis=0, ddof=1) / np.sqrt(len(runs))
+            (line,) = ax.plot(steps, mean, label=f"{method} (n={n})", linewidth=1.2)
+            if n >= 2:
+                sem = np.nanstd(values, axis=0, ddof=1) / np.sqrt(n)
                 ax.fill_between(steps, mean - 1.96 * sem, mean + 1.96 * sem, color=line.get_color(), alpha=0.2)
+            if ax is ax_lap and unfinished.any():
+                ax.plot(
+                    steps[unfinished],
+                    mean[unfinished],
+                    linestyle="none",
+                    marker="x",
+                    markersize=5,
+                    color=line.get_color(),
+                    label=None if marked else _unfinished_label(lap_time_limit_s),
+                )
+                marked = True
     ax_lap.axhline(reference_lap, color="black", linestyle=":", linewidth=0.8, label="reference lap time")
+    if speed_limit_ftps is not None:
+        ax_speed.axhline(speed_limit_ftps, color="tab:red", linestyle="--", linewidth=0.8, label="speed limit")
     ax_lap.set_xlabel("environment steps")
     ax_lap.set_ylabel("greedy lap time (s)")
     ax_speed.set_xlabel("environment steps")
     ax_speed.set_ylabel("greedy mean speed (ft/s)")
     ax_lap.legend(fontsize=7)
+    ax_speed.legend(fontsize=7)
     for ax in (ax_lap, ax_speed):
         ax.grid(True, linewidth=0.3, alpha=0.5)
-    fig.suptitle(f"{title}: mean and 95% band over seeds", fontsize=10)
+    fig.suptitle(f"{title}: {_curves_summary(counts)}", fontsize=10)
     fig.tight_layout()
+    return fig
+
+
+def _unfinished_label(lap_time_limit_s: float | None) -> str:
+    at = f" (counted as {lap_time_limit_s:g} s)" if lap_time_limit_s is not None else ""
+    return f"a lap did not finish{at}"
+
+
+def _curves_summary(counts: Mapping[str, int]) -> str:
+    """What the curves are: the mean over n seeds, with a band only where n >= 2."""
+    sizes = sorted(set(counts.values()))
+    if not sizes:
+        return "no runs"
+    if len(sizes) == 1:
+        n = sizes[0]
+        return f"mean and 95% band over n={n} seeds" if n >= 2 else "one seed (n=1): no band"
+    return "mean over n seeds (n per method in the legend), 95% band where n ≥ 2"
+
+
+def plot_learning_curves(
+    curves,
+    out: Path,
+    *,
+    reference_lap: float,
+    title: str,
+    speed_limit_ftps: float | None = None,
+    lap_time_limit_s: float | None = None,
+) -> Path:
+    """``learning_curves.png`` of a comparison (:func:`learning_curves_figure`)."""
+    fig = learning_curves_figure(
+        curves,
+        reference_lap=reference_lap,
+        title=title,
+        speed_limit_ftps=speed_limit_ftps,
+        lap_time_limit_s=lap_time_limit_s,
+    )
     return save_figure(fig, out)

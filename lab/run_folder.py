@@ -10,6 +10,7 @@
       checkpoints/model_<N>_steps<suffix>
       model<suffix>               the final model
       speed_vs_distance.png       the paper's Figure 4/5 for this run
+      lap_times.png               lap time per lap, for runs of several laps (lab.plots)
       evaluation.json             the last `icarus evaluate` summary
       discarded/                  log rows after the checkpoint a resume started from
 
@@ -40,6 +41,7 @@ class RunFolder:
     CHECKPOINTS = "checkpoints"
     MODEL_STEM = "model"
     PLOT = "speed_vs_distance.png"
+    LAP_PLOT = "lap_times.png"
     EVALUATION_SUMMARY = "evaluation.json"
     DISCARDED = "discarded"
 
@@ -76,6 +78,10 @@ class RunFolder:
     @property
     def plot(self) -> Path:
         return self.path / self.PLOT
+
+    @property
+    def lap_plot(self) -> Path:
+        return self.path / self.LAP_PLOT
 
     @property
     def evaluation_summary(self) -> Path:

@@ -231,9 +231,9 @@ def _run(config: ExperimentConfig, run: RunFolder, *, start, progress, extra_cal
         wall = time.perf_counter() - t0
         model_path = run.save_agent(agent, run.model(algorithm.file_suffix))
         if config.output.plot:
-            from lab.plots import plot_run
+            from lab.plots import plot_run_figures
 
-            plot_run(run.path)
+            plot_run_figures(run.path)
         return TrainResult(run.path, model_path, int(agent.num_timesteps), writer.state.completed_laps, wall)
     finally:
         env.close()

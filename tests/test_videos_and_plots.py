@@ -112,3 +112,95 @@ def test_mp4_through_gymnasiums_record_video_where_moviepy_is_installed(tmp_path
         env.step(env.unwrapped.encode_command(5.0))
     env.close()
     assert (tmp_path / "mp4" / "video-episode-0.mp4").stat().st_size > 1000
+
+
+def _runs(n, length=4, unfinished_at=None):
+    runs = []
+    for k in range(n):
+        steps = np.arange(1, length + 1) * 100.0
+        laps = np.array([300.0, 90.0, 70.0, 60.0][:length]) + k
+        speeds = np.array([10.0, 40.0, 50.0, 60.0][:length]) + k
+        unfinished = np.zeros(length, dtype=bool)
+        if unfinished_at is not None and k == 0:
+            unfinished[unfinished_at] = True
+        runs.append((steps, laps, speeds, unfinished))
+    return runs
+
+
+def test_learning_curves_say_n_and_draw_no_band_for_one_seed():
+    from lab.plots import learning_curves_figure
+
+    fig = learning_curves_figure({"icarus": _runs(1), "dqn": _runs(1)}, reference_lap=60.0, title="t")
+    assert "n=1" in fig._suptitle.get_text() and "no band" in fig._suptitle.get_text()
+    ax_lap, ax_speed = fig.axes[:2]
+    assert not ax_lap.collections and not ax_speed.collections  # no fill_between band
+    assert {t.get_text() for t in ax_lap.get_legend().get_texts()} >= {"icarus (n=1)", "dqn (n=1)"}
+
+    fig = learning_curves_figure({"icarus": _runs(3)}, reference_lap=60.0, title="t")
+    assert "n=3" in fig._suptitle.get_text()
+    assert len(fig.axes[0].collections) == 1 and len(fig.axes[1].collections) == 1
+
+
+def test_learning_curves_mark_unfinished_evaluation_laps_and_draw_the_speed_limit():
+    from lab.plots import learning_curves_figure
+
+    fig = learning_curves_figure(
+        {"icarus": _runs(2, unfinished_at=0)},
+        reference_lap=60.0,
+        title="t",
+        speed_limit_ftps=66.0,
+        lap_time_limit_s=300.0,
+    )
+    ax_lap, ax_speed = fig.axes[:2]
+    marks = [line for line in ax_lap.lines if line.get_marker() == "x"]
+    assert len(marks) == 1 and marks[0].get_xdata().tolist() == [100.0]
+    assert marks[0].get_label() == "a lap did not finish (counted as 300 s)"
+    limits = [line for line in ax_speed.lines if line.get_label() == "speed limit"]
+    assert len(limits) == 1 and limits[0].get_ydata()[0] == 66.0
+
+
+def test_a_comparison_curve_knows_which_evaluations_had_an_unfinished_lap(tmp_path):
+    from lab.comparison import _curve
+
+    nan = np.nan
+    np.savez(
+        tmp_path / "evaluations.npz",
+        timesteps=np.array([100, 200]),
+        results=np.zeros((2, 2)),
+        ep_lengths=np.ones((2, 2)),
+        lap_times=np.array([[nan, 80.0], [70.0, 70.0]]),
+        mean_speeds=np.array([[5.0, 40.0], [50.0, 50.0]]),
+    )
+    _steps, laps, _speeds, unfinished = _curve(str(tmp_path), 300.0)
+    assert unfinished.tolist() == [True, False]
+    assert laps.tolist() == [190.0, 70.0]
+
+
+def test_lap_table_tells_finished_crashed_timed_out_and_cut_off_laps():
+    from lab.plots import lap_table
+
+    columns = {
+        "lap": np.array([0, 0, 1, 2, 2, 3]),
+        "position_ft": np.array([10, 3500, 40, 10, 900, 5]),
+        "terminated": np.array([0, 0, 1, 0, 0, 0]),
+        "truncated": np.array([0, 1, 0, 0, 1, 0]),
+        "crashed": np.array([0, 0, 1, 0, 0, 0]),
+    }
+    ends = [(row["lap"], row["steps"], row["end"]) for row in lap_table(columns, 3500.0)]
+    assert ends == [(0, 2, "finished"), (1, 1, "crashed"), (2, 2, "timed out"), (3, 1, "cut off")]
+
+
+def test_icarus_plot_adds_a_lap_time_figure_for_a_run_of_several_laps(tmp_path, trained_run, capsys):
+    from lab.plots import LAP_PLOT_MIN_LAPS
+
+    (tmp_path / "exp.yaml").write_text(CONFIG.format(budget=f"{{laps: {LAP_PLOT_MIN_LAPS}}}", plot="true"))
+    run = tmp_path / "run"
+    assert main(["train", str(tmp_path / "exp.yaml"), "--out", str(run), "--no-progress"]) == 0
+    image = np.asarray(Image.open(run / "lap_times.png").convert("L"), dtype=float)
+    assert image.shape[1] > 500 and (image < 128).mean() > 0.01
+    capsys.readouterr()
+    assert main(["plot", str(run), "--out", str(tmp_path / "fig.png")]) == 0
+    assert capsys.readouterr().out.split() == [str(tmp_path / "fig.png"), str(tmp_path / "fig_lap_times.png")]
+    # A run of fewer laps keeps the one figure.
+    assert main(["plot", str(trained_run), "--out", str(tmp_path / "short.png")]) == 0
+    assert not (tmp_path / "short_lap_times.png").exists()
