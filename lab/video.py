@@ -7,8 +7,8 @@ to every frame
 
 * a strip map of the whole segment: the robot (red) and the other cars (grey) on every lane, with
   ticks every 500 ft, so progress along the lap is visible at a glance;
-* a readout: lap time, speed and the speed limit, lap, the command asked for and the filter's
-  reason when it changed the command, and the playback speed.
+* a readout: lap time, speed and the speed limit, lap, position on the segment, the command asked
+  for and the filter's reason when it changed the command, and the playback speed.
 
 Playback is real time by default: one frame per decision, each shown for the decision interval
 divided by ``speed_up`` (stated on the frame and by the command). GIFs are written with Pillow;
@@ -125,6 +125,9 @@ class ReadoutWrapper(gym.Wrapper):
         reasons = info.get("filtered") or []
         filtered = ", ".join(map(str, reasons)) if reasons else "-"
         second = f"command {command}   filtered: {filtered}"
+        position, length = info.get("position_ft"), getattr(base, "segment_length_ft", None)
+        if position is not None and length is not None:
+            second = f"at {position:4.0f} of {length:g} ft   " + second
         if done:
             second += "   crashed" if info.get("crashed") else "   end of lap"
         speed_note = "real time" if self.speed_up == 1 else f"{self.speed_up:g}x real time"
@@ -159,11 +162,12 @@ def compose_frame(view: np.ndarray, lines: list[str], strip: dict[str, Any] | No
     from PIL import Image, ImageDraw, ImageFont
 
     height, width = view.shape[:2]
+    font = ImageFont.load_default(size=12)
+    lines = _wrapped(lines, font, width - 12)
     strip_px = 0 if strip is None else strip["lanes"] * LANE_PX + 14
     canvas = Image.new("RGB", (width, height + strip_px + LINE_PX * len(lines) + 6), (255, 255, 255))
     canvas.paste(Image.fromarray(view[..., :3]), (0, 0))
     draw = ImageDraw.Draw(canvas)
-    font = ImageFont.load_default(size=12)
     y = height
     if strip is not None:
         margin, span = 8, width - 16
@@ -189,6 +193,22 @@ def compose_frame(view: np.ndarray, lines: list[str], strip: dict[str, Any] | No
         draw.text((6, y), line, fill=(0, 0, 0), font=font)
         y += LINE_PX
     return np.asarray(canvas)
+
+
+def _wrapped(lines: list[str], font, width_px: float) -> list[str]:
+    """The readout lines, each broken at its "   " separators where it is wider than the frame."""
+    out: list[str] = []
+    for line in lines:
+        current = ""
+        for part in line.split("   "):
+            candidate = f"{current}   {part}" if current else part
+            if current and font.getlength(candidate) > width_px:
+                out.append(current)
+                current = part
+            else:
+                current = candidate
+        out.append(current)
+    return out
 
 
 def write_gif(frames: list[np.ndarray], path: Path, *, duration_ms: float) -> Path:

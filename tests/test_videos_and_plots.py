@@ -204,3 +204,19 @@ def test_icarus_plot_adds_a_lap_time_figure_for_a_run_of_several_laps(tmp_path, 
     # A run of fewer laps keeps the one figure.
     assert main(["plot", str(trained_run), "--out", str(tmp_path / "short.png")]) == 0
     assert not (tmp_path / "short_lap_times.png").exists()
+
+
+def test_a_long_readout_line_wraps_inside_the_frame():
+    from PIL import ImageFont
+
+    from lab.video import _wrapped
+
+    font = ImageFont.load_default(size=12)
+    lines = _wrapped(
+        ["command +5.0 ft/s^2, left   filtered: left_from_leftmost_lane   " * 4 + "[real time]"], font, 588
+    )
+    assert len(lines) > 1 and all(font.getlength(line) <= 588 for line in lines)
+    assert (
+        "   ".join(lines).split()
+        == ("command +5.0 ft/s^2, left   filtered: left_from_leftmost_lane   " * 4 + "[real time]").split()
+    )
