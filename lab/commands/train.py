@@ -25,7 +25,8 @@ def add_parser(subparsers) -> None:
         description=(
             "Train the agent an experiment file describes. The run folder receives the resolved "
             "config, monitor.csv, trajectory.csv, checkpoints, evaluations.npz (when "
-            "evaluation.interval > 0), the final model and the speed-versus-distance figure."
+            "evaluation.interval > 0), the final model, the speed-versus-distance figure and, for a "
+            "run of 5 laps or more, lap_times.png."
         ),
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
