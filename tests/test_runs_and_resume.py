@@ -188,3 +188,17 @@ def test_resume_of_a_half_made_run_folder_is_one_line(tmp_path, capsys):
     assert main(["train", "--resume", str(run), "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert "agent.discretizer: a Box observation needs a discretizer" in err and err.count("\n") == 1
+
+
+def test_resume_with_a_larger_budget_extends_a_killed_run(tmp_path):
+    from icarus import Icarus
+
+    run = tmp_path / "run"
+    assert main(["train", str(config_file(tmp_path)), "--out", str(run), "--no-progress"]) == 0
+    # As a kill after the 200-step checkpoint leaves it: no final model, no later checkpoint.
+    (run / "model.npz").unlink()
+    (run / "checkpoints" / "model_300_steps.npz").unlink()
+    assert main(["train", "--resume", str(run), "--set", "budget.timesteps=450", "--no-progress"]) == 0
+    assert read_trajectory(run)["step"].tolist() == list(range(1, 451))
+    assert Icarus.load(run / "model.npz").num_timesteps == 450
+    assert (run / "discarded" / "trajectory-after-step-200.csv").exists()  # the cut rows, kept
