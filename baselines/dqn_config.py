@@ -19,7 +19,8 @@ ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True)
+    # allow_inf_nan=False: every float key is finite (issue 17: ``.inf`` passed a bare ``gt=0``)
+    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True, allow_inf_nan=False)
 
 
 class PolicyKwargs(_Strict):

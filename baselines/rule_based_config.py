@@ -12,7 +12,8 @@ from envs.units import m_to_ft
 
 
 class RuleBasedConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True)
+    # allow_inf_nan=False: every float key is finite (issue 17: ``.inf`` passed a bare ``gt=0``)
+    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True, allow_inf_nan=False)
 
     desired_speed_ftps: float | None = Field(
         None,

@@ -2,6 +2,24 @@
 
 from __future__ import annotations
 
+#: longest quotation of user input inside an error message (an alias bomb's value can be megabytes)
+MAX_QUOTED = 200
+
+
+def short_repr(value: object, limit: int = MAX_QUOTED) -> str:
+    """``repr(value)`` cut to ``limit`` characters, for quoting user input in one-line errors.
+
+    Never raises: an int too long for ``repr`` (Python refuses more than 4300 decimal digits; YAML
+    hex literals have no such limit) is described by its size instead.
+    """
+    try:
+        text = repr(value)
+    except ValueError:
+        return f"<an integer of {value.bit_length() if isinstance(value, int) else '?'} bits>"
+    except RecursionError:
+        return f"<a {type(value).__name__} nested too deeply to show>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
 
 class UserError(Exception):
     """A mistake in the user's input (a config file, a path, a command-line value).
@@ -56,7 +74,7 @@ def config_error_from_validation(
     else:
         message = first["msg"]
         if "input" in first and not isinstance(first["input"], dict):
-            message += f" (got {first['input']!r})"
+            message += f" (got {short_repr(first['input'])})"
     count = error.error_count()
     if count > 1:
         message += f" [and {count - 1} more error{'s' if count > 2 else ''}]"

@@ -36,6 +36,10 @@ class Algorithm:
     :param file_suffix: suffix of saved models (``.zip`` for SB3, Icarus' own for Icarus).
     :param needs_timestep_budget: True for agents whose schedules are fractions of the step budget
         (SB3 DQN's exploration): a ``budget.laps`` experiment is refused for them.
+    :param built_at_load: build the agent once when the experiment file is loaded, so that a mistake
+        only the agent can see (a discretiser percept the env lacks, a Q-table too large) is a
+        config error before any run folder exists. False for DQN (its build imports torch; its
+        config is checked by its pydantic model).
     """
 
     name: str
@@ -44,6 +48,7 @@ class Algorithm:
     load: Callable[[Path, gym.Env | None], Any]
     file_suffix: str
     needs_timestep_budget: bool = False
+    built_at_load: bool = True
 
 
 REGISTRY: dict[str, Algorithm] = {
@@ -56,7 +61,15 @@ REGISTRY: dict[str, Algorithm] = {
             load=lambda path, env: Icarus.load(path, env=env),
             file_suffix=".npz",
         ),
-        Algorithm("dqn", DqnConfig, build=dqn.build, load=dqn.load, file_suffix=".zip", needs_timestep_budget=True),
+        Algorithm(
+            "dqn",
+            DqnConfig,
+            build=dqn.build,
+            load=dqn.load,
+            file_suffix=".zip",
+            needs_timestep_budget=True,
+            built_at_load=False,
+        ),
         Algorithm(
             "rule_based",
             RuleBasedConfig,

@@ -53,11 +53,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except UserError as error:
-        print(f"icarus: error: {error}", file=sys.stderr)
+        print(f"icarus: error: {_bounded(str(error))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("icarus: interrupted", file=sys.stderr)
         return 130
+
+
+#: longest error message printed (messages quote user input, cut shorter where they do; this is the last guard)
+MAX_ERROR_CHARS = 2000
+
+
+def _bounded(text: str) -> str:
+    return text if len(text) <= MAX_ERROR_CHARS else text[: MAX_ERROR_CHARS - 3] + "..."
 
 
 if __name__ == "__main__":

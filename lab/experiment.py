@@ -38,7 +38,7 @@ from typing import Any
 import gymnasium as gym
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
-from icarus.errors import ConfigError, validate_model
+from icarus.errors import ConfigError, short_repr, validate_model
 from lab.algorithms import Algorithm, get_algorithm
 from lab.yaml_io import dump_yaml, load_yaml_file, parse_scalar
 
@@ -179,7 +179,7 @@ def apply_overrides(data: dict[str, Any], overrides: Iterable[str], *, source: s
         key, sep, raw = item.partition("=")
         key = key.strip()
         if not sep or not key or any(not part for part in key.split(".")):
-            raise ConfigError(f"--set takes KEY.PATH=VALUE, got {item!r}", source=source)
+            raise ConfigError(f"--set takes KEY.PATH=VALUE, got {short_repr(item)}", source=source)
         parts = key.split(".")
         node: Any = data
         for depth, part in enumerate(parts):
@@ -257,7 +257,7 @@ def load_experiment_data(path: str | Path, *, _chain: tuple[Path, ...] = ()) -> 
     data = dict(data)
     base_name = data.pop(BASE_KEY)
     if not isinstance(base_name, str) or not base_name:
-        raise ConfigError(f"must name a file, got {base_name!r}", key=BASE_KEY, source=str(path))
+        raise ConfigError(f"must name a file, got {short_repr(base_name)}", key=BASE_KEY, source=str(path))
     base = load_experiment_data(path.parent / base_name, _chain=(*_chain, resolved))
     if not isinstance(base, dict):
         raise ConfigError("must be a mapping of sections", source=str(path.parent / base_name))
@@ -275,7 +275,7 @@ def validate_experiment(data: Any, *, source: str | None = None, check_env: bool
     if name is None:
         raise ConfigError("missing; e.g. 'algorithm: icarus'", key="agent.algorithm", source=source)
     if not isinstance(name, str):
-        raise ConfigError(f"must be a string, got {name!r}", key="agent.algorithm", source=source)
+        raise ConfigError(f"must be a string, got {short_repr(name)}", key="agent.algorithm", source=source)
     algorithm = get_algorithm(name, source=source)
     config._agent_config = validate_model(algorithm.config_model, agent, source=source, prefix="agent")
     if algorithm.needs_timestep_budget and config.budget.timesteps is None:
@@ -286,8 +286,32 @@ def validate_experiment(data: Any, *, source: str | None = None, check_env: bool
             source=source,
         )
     if check_env:
-        config.make_env().close()
+        env = config.make_env()
+        try:
+            if algorithm.built_at_load:
+                _check_agent_builds(algorithm, config, env, source)
+        finally:
+            env.close()
     return config
+
+
+def _check_agent_builds(algorithm: Algorithm, config: ExperimentConfig, env: gym.Env, source: str | None) -> None:
+    """Build the agent once: what only the agent can check against the env (its discretiser's
+    percepts, its Q-table's size) fails here, as a config error, not after the run folder is made."""
+    try:
+        algorithm.build(config.agent_config, env, config.seed)
+    except (ValueError, TypeError, OverflowError, KeyError) as error:
+        if isinstance(error, ConfigError):
+            if error.source is None:
+                raise ConfigError(error.detail, key=error.key, source=source) from None
+            raise
+        text = str(error) if not isinstance(error, KeyError) else f"unknown name {short_repr(error.args[0])}"
+        key = "agent.discretizer" if text.startswith(("discretizer", "a Q-table")) else "agent"
+        raise ConfigError(text, key=key, source=source) from None
+    except MemoryError:
+        raise ConfigError(
+            "the agent does not fit in memory; use fewer discretiser bins", key="agent", source=source
+        ) from None
 
 
 def load_experiment_config(

@@ -128,12 +128,10 @@ def test_a_percept_the_env_lacks_is_a_config_error_when_the_stack_is_built(tmp_p
         ACCELERATION + "\n    - {name: lc, type: icarus, channel: lateral, percepts: [lane_index]}",
         env="pharos-accel-v0",
     )
-    config = load_experiment_config(path)
-    env = config.make_env()
-    with pytest.raises(ConfigError) as caught:
-        config.algorithm.build(config.agent_config, env, 0)
+    with pytest.raises(ConfigError) as caught:  # the stack is built once when the file is loaded (issue 17)
+        load_experiment_config(path)
     assert caught.value.key == "agent.layers.1.percepts"
-    assert "'lane_index' is not in the environment's observation" in str(caught.value)
+    assert str(caught.value).startswith(f"{path}: agent.layers.1.percepts: percept 'lane_index' is not in the ")
 
 
 SAFETY = (
