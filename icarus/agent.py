@@ -32,7 +32,7 @@ from icarus.interface import BinSpec, EnvironmentInterface
 from icarus.policy import EpsilonGreedyPolicy
 from icarus.prioritized_sweeping import PrioritizedSweeping
 from icarus.q_table import QTable
-from icarus.save_file import read_agent_file, rebuilding, write_agent_file
+from icarus.save_file import check_arrays, read_agent_file, rebuilding, write_agent_file
 from icarus.sb3_surface import SB3Surface
 from icarus.world_model import make_world_model
 
@@ -362,6 +362,7 @@ class Icarus(SB3Surface):
             seed = check_seed(hyper.pop("seed"))
             settings = check_arguments(IcarusConfig, {**hyper, "discretizer": interface.discretizer_spec()})
             agent._setup(interface, settings, seed)
+            check_arrays(arrays, n_states=interface.n_states, n_actions=interface.n_actions)
             q = arrays["q"]
             if not np.all(np.isfinite(q)):
                 raise ValueError("its Q-table holds values that are not finite numbers")

@@ -204,11 +204,26 @@ def evaluate_target(
 
 
 def load_agent(config: ExperimentConfig, model_path: Path, env):
-    """The saved agent, or a one-line UserError for a file that is not a valid save."""
+    """The saved agent, or a one-line UserError for a file that is not a valid save.
+
+    A file of another algorithm's kind (an Icarus ``.npz`` evaluated with a DQN experiment file)
+    is refused by its suffix; SB3's loader reports a foreign or corrupt zip with an
+    ``AssertionError`` or a zip error, which become the same one line.
+    """
+    import zipfile
+
+    algorithm = config.algorithm
+    if Path(model_path).suffix != algorithm.file_suffix:
+        raise UserError(
+            f"cannot load {model_path}: a {algorithm.name} model is a {algorithm.file_suffix} file; is the "
+            "experiment file the one this model was trained with?"
+        )
     try:
-        return config.algorithm.load(model_path, env)
-    except (ValueError, OSError, KeyError) as error:
+        return algorithm.load(model_path, env)
+    except (ValueError, OSError, KeyError, EOFError, zipfile.BadZipFile) as error:
         raise UserError(f"cannot load {model_path}: {error}") from None
+    except (AssertionError, TypeError, IndexError, AttributeError) as error:  # SB3 on a foreign zip
+        raise UserError(f"cannot load {model_path}: not a valid {algorithm.name} save ({error})") from None
 
 
 def write_gif(frames: list[np.ndarray], path: Path, *, fps: float) -> Path:
