@@ -69,11 +69,11 @@ def test_every_damaged_member_is_one_value_error_naming_the_file(saves, tmp_path
             message = str(caught.value)
             assert message.startswith(f"{path}: ") and "\n" not in message, (model, label, message)
             tried += 1
-    assert tried >= 120  # the count the closing note reports (MODEL_FILE_CASES)
+    assert tried == 122  # the count the closing note reports
 
 
 def test_a_pickled_member_is_not_a_save_without_numpy_advice(saves, tmp_path):
-    path, _, arrays = saves["deterministic"]
+    path = saves["deterministic"][0]
     pickled = tmp_path / "pickled.npz"
     with zipfile.ZipFile(path) as source, zipfile.ZipFile(pickled, "w") as target:
         for info in source.infolist():
