@@ -18,23 +18,35 @@ from typing import IO
 def atomic_write(path: str | os.PathLike, mode: str = "wb", **open_kwargs) -> Iterator[IO]:
     """Open a temporary sibling of ``path`` for writing; rename it over ``path`` on success.
 
-    On an exception the temporary file is removed and ``path`` is left untouched.
+    On an exception the temporary file is removed and ``path`` is left untouched. An ``OSError``
+    (a read-only folder, a full disk, a file-size limit) is re-raised naming ``path``, not the
+    temporary file, so the command line can say which file could not be written.
     """
     if "w" not in mode:
         raise ValueError(f"atomic_write needs a write mode, got {mode!r}")
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as error:
+        raise _naming(error, target) from error
     try:
         with os.fdopen(fd, mode, **open_kwargs) as handle:
             yield handle
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp_name, target)
-    except BaseException:
+    except BaseException as error:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
+        if isinstance(error, OSError) and error.errno is not None:
+            raise _naming(error, target) from error
         raise
+
+
+def _naming(error: OSError, path: Path) -> OSError:
+    """The same error (same errno, so the same subclass) with ``filename`` = ``path``."""
+    return OSError(error.errno, error.strerror, str(path))
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:

@@ -8,6 +8,7 @@ is imported lazily by name, so ``icarus --help`` stays fast and a command's heav
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import sys
 from collections.abc import Sequence
@@ -55,9 +56,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UserError as error:
         print(f"icarus: error: {_bounded(str(error))}", file=sys.stderr)
         return 2
+    except OSError as error:
+        if error.errno not in _FILE_SYSTEM_ERRORS:
+            raise
+        print(f"icarus: error: {_describe(error)}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("icarus: interrupted", file=sys.stderr)
         return 130
+
+
+#: errno values that are the user's to fix (permissions, a read-only or full file system, a size limit)
+_FILE_SYSTEM_ERRORS = frozenset(
+    {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.ENOTDIR, errno.EISDIR}
+)
+
+
+def _describe(error: OSError) -> str:
+    """``cannot write PATH: Permission denied`` (the writers name their file; SB3's Monitor does not)."""
+    if error.filename is None:
+        return f"a file could not be written: {error.strerror} (a full disk, or a file-size limit?)"
+    return f"cannot write {error.filename}: {error.strerror}"
 
 
 #: longest error message printed (messages quote user input, cut shorter where they do; this is the last guard)

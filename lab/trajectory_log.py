@@ -102,7 +102,10 @@ class TrajectoryWriter:
             int(truncated),
             int(crashed),
         ]
-        self._writer.writerow(row)
+        try:
+            self._writer.writerow(row)
+        except OSError as error:  # a full disk or a file-size limit: name the file for the CLI's one line
+            raise OSError(error.errno, error.strerror, str(self.path)) from error
         state.step = step
         if done:
             state.lap += 1
