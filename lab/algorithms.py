@@ -16,8 +16,9 @@ from typing import Any
 import gymnasium as gym
 from pydantic import BaseModel
 
-from baselines import dqn, rule_based
+from baselines import dqn, ppo, rule_based
 from baselines.dqn_config import DqnConfig
+from baselines.ppo_config import PpoConfig
 from baselines.rule_based_config import RuleBasedConfig
 from icarus import Icarus, IcarusConfig
 from icarus.errors import ConfigError
@@ -57,6 +58,8 @@ REGISTRY: dict[str, Algorithm] = {
             file_suffix=".npz",
         ),
         Algorithm("dqn", DqnConfig, build=dqn.build, load=dqn.load, file_suffix=".zip", needs_timestep_budget=True),
+        # On-policy, no step-fraction schedule: a lap budget is fine.
+        Algorithm("ppo", PpoConfig, build=ppo.build, load=ppo.load, file_suffix=".zip"),
         Algorithm(
             "rule_based",
             RuleBasedConfig,

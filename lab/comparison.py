@@ -26,7 +26,7 @@ from lab import seeding
 from lab.experiment import EnvSection, StrictModel, apply_overrides, load_experiment_data, make_env, validate_experiment
 from lab.plots import plot_learning_curves
 from lab.run_folder import RunFolder
-from lab.statistics import bootstrap_ci
+from lab.statistics import bootstrap_ci, comparison_rliable, rliable_markdown
 from lab.sweep import JobResult, Log, default_log, make_jobs, read_results, run_sweep, write_outputs
 from lab.yaml_io import load_yaml_file
 
@@ -185,6 +185,11 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
         "methods": table,
         "dqn_to_icarus_steps_ratio": ratio,
     }
+    # rliable's IQM and probability of improvement (lab/statistics.py), on their own bootstrap stream.
+    rliable_rng = np.random.default_rng(seeding.stream(config.first_seed, "analysis").spawn(1)[0])
+    summary["rliable"] = comparison_rliable(
+        rows, list(config.methods), budget=config.budget_timesteps, lap_limit=lap_limit, rng=rliable_rng
+    )
     write_outputs(out, rows=rows, csv_name="comparison.csv", summary=summary, table=markdown_table(summary))
     plot_learning_curves(curves, out / "learning_curves.png", reference_lap=reference_lap, title=config.name)
     return summary
@@ -252,6 +257,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
             dqn, icarus = key.split("/")
             text = f"{r['ratio']:.1f}x" if r["ratio"] is not None else f"undefined ({r['note']})"
             lines.append(f"- steps to good driving, {dqn} / {icarus}: {text}")
+    lines += rliable_markdown(summary.get("rliable"))
     lines.append("")
     lines.append(
         "`never`: no run of the method reached good driving within the budget "

@@ -63,7 +63,7 @@ from lab.experiment import StrictModel, detached, load_experiment_data, validate
 from lab.sweep import Log, default_log
 
 STUDY_FILE = "study.db"
-TRIALS_DIR = "trials"
+TRIALS_DIR = "runs"  # results/*/runs/ is not committed (.gitignore)
 
 
 class SearchRange(StrictModel):

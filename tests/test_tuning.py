@@ -54,7 +54,7 @@ def test_tune_writes_a_best_yaml_that_train_accepts_and_a_rerun_adds_trials(tmp_
     assert main(["train", str(out / "best.yaml"), "--out", str(tmp_path / "run"), "--no-progress"]) == 0
     assert (out / "optimization_history.png").stat().st_size > 10_000
     # The objective of a trial: half the final laps' score, half the mean in-training evaluation lap.
-    ev = np.load(out / "trials" / f"trial_{int(best['number']):04d}" / "seed_1000" / "evaluations.npz")
+    ev = np.load(out / "runs" / f"trial_{int(best['number']):04d}" / "seed_1000" / "evaluations.npz")
     assert ev["timesteps"].tolist() == [200, 400]
     # Same command, same --out: the same study, one more trial, the first two as they were.
     assert main(["tune", str(path), "--out", str(out), "--trials", "1"]) == 0
