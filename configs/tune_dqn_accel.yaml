@@ -18,7 +18,7 @@ search:
   agent.batch_size: {choices: [32, 64, 128]}
   agent.train_freq: {choices: [1, 4]}
 tune:
-  trials: 14
+  trials: 8             # chosen for a ~25-CPU-minute pair of studies on 2 cores (the machine was shared)
   seeds: 1
-  startup_trials: 5     # of 14 trials: TPE models the last 9 (Optuna's 10 would leave it 4)
+  startup_trials: 5     # random trials first, then TPE models the other 3 (Optuna's 10 would leave it none)
   curve_weight: 0.5     # half final laps, half the learning curve: tuned for "steps to good driving" too

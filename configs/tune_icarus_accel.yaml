@@ -14,7 +14,7 @@ search:
   agent.epsilon: {low: 0.01, high: 0.3, log: true}
   agent.planning_limit: {choices: [1, 5, 10, 50]}
 tune:
-  trials: 14
+  trials: 8             # chosen for a ~25-CPU-minute pair of studies on 2 cores (the machine was shared)
   seeds: 1
-  startup_trials: 5     # of 14 trials: TPE models the last 9 (Optuna's 10 would leave it 4)
+  startup_trials: 5     # random trials first, then TPE models the other 3 (Optuna's 10 would leave it none)
   curve_weight: 0.5     # half final laps, half the learning curve: tuned for "steps to good driving" too
