@@ -6,11 +6,17 @@ schedule and the seeds, then trains ``methods x seeds`` runs with the ordinary t
 a process pool. Each run's greedy evaluations during training (``evaluations.npz``) give its
 learning curve; a final greedy evaluation gives the driving figures.
 
-"Steps to good driving" is the first evaluation at which the mean lap time comes within
-``tolerance`` (default 5%) of the reference method's (the rule-based driver, the role Ulysses
-plays in the paper); a run that never gets there is reported as never, and counted in the table
-as such, not dropped. "Late good laps" is the share of a run's last ``LATE_EVALUATIONS``
-evaluations that were good driving: whether what was learned holds while epsilon keeps exploring.
+Good driving is judged per lap against the reference method (the rule-based driver, the role
+Ulysses plays in the paper) *on the same lap*: runs of every method with seed ``s`` drive the same
+evaluation and held-out laps (:mod:`lab.seeding`), so a lap is good when it is completed without a
+collision within ``tolerance`` (default 5%) of the reference run's time on that lap
+(:func:`lab.evaluation.good_laps`; a lap with a collision is never good). "Steps to good driving"
+is the first in-training evaluation at which every lap is good; a run that never gets there is
+reported as never, and counted in the table as such, not dropped. "Late good laps" is the share of
+a run's last ``LATE_EVALUATIONS`` evaluations that were good driving: whether what was learned holds
+while epsilon keeps exploring. The final figures are on ``final_episodes`` held-out laps per run
+(never trained on); the generalisation gap is those figures minus the same figures on as many of
+the run's own training laps, replayed (:func:`lab.seeding.training_lap_seeds`).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ from pydantic import Field, model_validator
 
 from icarus.errors import ConfigError, UserError, validate_model
 from lab import seeding
+from lab.evaluation import generalisation_gap, good_laps, plot_traffic, traffic_summary
 from lab.experiment import EnvSection, StrictModel, apply_overrides, load_experiment_data, make_env, validate_experiment
 from lab.plots import plot_learning_curves
 from lab.run_folder import RunFolder
@@ -32,6 +39,8 @@ from lab.yaml_io import load_yaml_file
 
 #: how many of a run's last evaluations "late good laps" looks at
 LATE_EVALUATIONS = 10
+#: held-out laps per run at least, on a task whose traffic varies (the lap-time estimate's SE: README)
+MIN_FINAL_EPISODES_VARIED = 20
 
 
 class MethodSection(StrictModel):
@@ -49,7 +58,11 @@ class CompareConfig(StrictModel):
     first_seed: int = Field(0, ge=0)
     evaluation_interval: int = Field(1000, gt=0, description="real steps between greedy evaluations")
     evaluation_episodes: int = Field(1, gt=0)
-    final_episodes: int = Field(3, gt=0, description="greedy episodes after training, for the table")
+    final_episodes: int = Field(
+        MIN_FINAL_EPISODES_VARIED,
+        gt=0,
+        description="greedy held-out laps after training, for the table (at least 20 when the traffic varies)",
+    )
     methods: dict[str, MethodSection]
     reference: str = Field("rule_based", description="the method whose lap time defines good driving")
     tolerance: float = Field(0.05, gt=0, lt=1, description="within this fraction of the reference lap time")
@@ -82,6 +95,12 @@ def load_compare_config(path: Path) -> tuple[CompareConfig, dict[str, dict[str, 
         validate_experiment(data, source=f"{method_path} [{name}]", check_env=False)
         methods[name] = data
     validate_experiment(next(iter(methods.values())), source=str(path))  # builds the env once
+    if _env_facts(config)[1] and config.final_episodes < MIN_FINAL_EPISODES_VARIED:
+        raise ConfigError(
+            f"final_episodes must be at least {MIN_FINAL_EPISODES_VARIED} on {config.env.id} (its traffic varies: "
+            f"the held-out lap-time estimate needs the laps), got {config.final_episodes}",
+            source=str(path),
+        )
     return config, methods
 
 
@@ -90,7 +109,7 @@ def compare(
 ) -> dict[str, Any]:
     """Train every method on every seed (:mod:`lab.sweep`) and analyse into ``out``."""
     seeds = range(config.first_seed, config.first_seed + config.seeds)
-    jobs = make_jobs(out, methods, seeds, final_episodes=config.final_episodes)
+    jobs = make_jobs(out, methods, seeds, final_episodes=config.final_episodes, training_laps=True)
     log(
         f"training {len(jobs)} runs ({len(methods)} methods x {config.seeds} seeds, "
         f"{config.budget_timesteps} steps each) on {config.workers} workers"
@@ -104,89 +123,118 @@ def reanalyse(config: CompareConfig, source: Path, out: Path) -> dict[str, Any]:
     return analyse(config, read_results(source), Path(out))
 
 
-def _curve(run_dir: str, lap_time_limit: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(timesteps, mean lap time with unfinished laps at the limit, mean speed) of one run."""
+def _evaluations(run_dir: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(timesteps, lap times per round and lap with NaN for unfinished laps, mean speeds) of one run."""
     with np.load(RunFolder(run_dir).evaluations) as data:
-        steps = data["timesteps"].astype(float)
-        laps = data["lap_times"].astype(float)
-        speeds = data["mean_speeds"].astype(float)
-    if lap_time_limit is not None:
-        laps = np.where(np.isnan(laps), lap_time_limit, laps)
-    return steps, laps.mean(axis=1), np.nanmean(speeds, axis=1)
+        return data["timesteps"].astype(float), data["lap_times"].astype(float), data["mean_speeds"].astype(float)
+
+
+def _good_rounds(laps: np.ndarray, reference: np.ndarray, tolerance: float) -> np.ndarray:
+    """Per evaluation round: every lap good against the reference's time on the same lap (its
+    unfinished laps, NaN, are no yardstick and left out; an unfinished lap of the run is never good)."""
+    judged = ~np.isnan(reference)
+    if not judged.any():
+        return np.zeros(len(laps), dtype=bool)
+    limit = reference[judged] * (1 + tolerance)
+    run = laps[:, judged]
+    return np.all(~np.isnan(run) & (np.nan_to_num(run, nan=np.inf) <= limit), axis=1)
 
 
 def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[str, Any]:
     rng = seeding.generator(config.first_seed, "analysis")
-    lap_limit = _lap_time_limit(config)
-    reference_runs = [r for r in results if r.group == config.reference]
-    reference_laps = [r.final["mean_lap_time_s"] for r in reference_runs if r.final["mean_lap_time_s"] is not None]
+    lap_limit, varied = _env_facts(config)
+    reference_runs = {r.seed: r for r in results if r.group == config.reference}
+    reference_laps = [
+        r.final["mean_lap_time_s"] for r in reference_runs.values() if r.final["mean_lap_time_s"] is not None
+    ]
     if not reference_laps:
         raise UserError(f"the reference method {config.reference!r} completed no lap: good driving is undefined")
     reference_lap = float(np.mean(reference_laps))
-    good_lap = reference_lap * (1 + config.tolerance)
+    reference_rounds = {seed: _evaluations(r.run_dir)[1][-1] for seed, r in reference_runs.items()}
     rows = []
     curves: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {m: [] for m in config.methods}
     for r in results:
-        steps, laps, speeds = _curve(r.run_dir, lap_limit)
-        curves[r.group].append((steps, laps, speeds))
-        reached = np.nonzero(laps <= good_lap)[0]
+        steps, laps, speeds = _evaluations(r.run_dir)
+        shown_laps = np.where(np.isnan(laps), lap_limit, laps) if lap_limit is not None else laps
+        curves[r.group].append((steps, shown_laps.mean(axis=1), np.nanmean(speeds, axis=1)))
+        good = _good_rounds(laps, reference_rounds[r.seed], config.tolerance) if r.seed in reference_runs else None
+        reached = np.nonzero(good)[0] if good is not None else []
         final = r.final
+        reference_final = reference_runs[r.seed].final_laps if r.seed in reference_runs else []
+        verdicts = (
+            [v for v in good_laps(r.final_laps, reference_final, config.tolerance) if v is not None]
+            if (r.final_laps and len(reference_final) == len(r.final_laps))
+            else []
+        )
+        gap = generalisation_gap(final, r.training) if r.training else {}
         rows.append(
             {
                 "method": r.group,
                 "seed": r.seed,
                 "steps_to_good": float(steps[reached[0]]) if len(reached) else None,
-                "late_good_share": float(np.mean(laps[-LATE_EVALUATIONS:] <= good_lap)),
+                "late_good_share": float(np.mean(good[-LATE_EVALUATIONS:])) if good is not None else None,
+                "held_out_laps": final["episodes"],
+                "held_out_good_share": float(np.mean(verdicts)) if verdicts else None,
                 "final_lap_time_s": final["mean_lap_time_s"],
+                "lap_time_se_s": final.get("lap_time_se_s"),
+                "laps_completed_share": final.get("laps_completed_share"),
                 "mean_speed_ftps": final["mean_speed_ftps"],
                 "fraction_above_limit": final["fraction_above_limit"],
                 "collisions": final["collisions"],
+                "collisions_per_lap": final.get("collisions_per_lap"),
                 "filtered_commands": final["filtered_commands"],
+                "filtered_per_lap": final.get("filtered_per_lap"),
+                "training_lap_time_s": r.training["mean_lap_time_s"] if r.training else None,
+                **{f"gap_{key}": value for key, value in gap.items()},
                 "wall_time_s": r.wall_time_s,
                 "steps_per_s": r.steps_per_s,
             }
         )
     table: dict[str, Any] = {}
+    stat_keys = [key for key in rows[0] if key not in ("method", "seed", "steps_to_good", "held_out_laps")]
     for method in config.methods:
         mine = [row for row in rows if row["method"] == method]
         entry: dict[str, Any] = {"runs": len(mine)}
         reached = [row["steps_to_good"] for row in mine if row["steps_to_good"] is not None]
         entry["reached_good"] = len(reached)
         entry["steps_to_good"] = _stat(reached, rng) if reached else None
-        for key in (
-            "late_good_share",
-            "final_lap_time_s",
-            "mean_speed_ftps",
-            "fraction_above_limit",
-            "collisions",
-            "filtered_commands",
-            "wall_time_s",
-            "steps_per_s",
-        ):
+        for key in stat_keys:
             entry[key] = _stat([row[key] for row in mine if row[key] is not None], rng)
         table[method] = entry
     ratio = _dqn_icarus_ratio(table)
+    traffic = traffic_summary([t for r in reference_runs.values() for t in r.final_traffic])
     summary = {
         "name": config.name,
         "env": config.env.model_dump(),
         "budget_timesteps": config.budget_timesteps,
         "seeds": config.seeds,
+        "final_episodes": config.final_episodes,
+        "held_out": True,
+        "varied_traffic": varied,
         "reference": config.reference,
         "reference_lap_time_s": reference_lap,
-        "good_lap_time_s": good_lap,
+        "good_lap_time_s": reference_lap * (1 + config.tolerance),
         "tolerance": config.tolerance,
         "methods": table,
         "dqn_to_icarus_steps_ratio": ratio,
+        "held_out_traffic": None
+        if traffic is None
+        else {k: v for k, v in traffic.items() if k not in ("counts", "desired_speeds_ftps")},
     }
     write_outputs(out, rows=rows, csv_name="comparison.csv", summary=summary, table=markdown_table(summary))
     plot_learning_curves(curves, out / "learning_curves.png", reference_lap=reference_lap, title=config.name)
+    if traffic is not None:
+        plot_traffic(traffic, out / "traffic.png", title=f"{config.name}: held-out laps' traffic")
     return summary
 
 
-def _lap_time_limit(config: CompareConfig) -> float | None:
+def _env_facts(config: CompareConfig) -> tuple[float | None, bool]:
+    """(the task's lap-time limit, whether its traffic varies from lap to lap)."""
     env = make_env(config.env.id, config.env.config)
     try:
-        return getattr(env.unwrapped, "max_lap_time_s", None)
+        settings = getattr(env.unwrapped, "settings", None)
+        varied = getattr(settings, "traffic", None) is not None
+        return getattr(env.unwrapped, "max_lap_time_s", None), varied
     finally:
         env.close()
 
@@ -222,22 +270,47 @@ def _fmt(stat: dict[str, Any] | None, digits: int = 1, scale: float = 1.0) -> st
 
 
 def markdown_table(summary: dict[str, Any]) -> str:
+    n = summary.get("final_episodes")
+    laps = f"{n} held-out laps per run" if n else "held-out laps"
+    fixed = "" if summary.get("varied_traffic", True) else " (fixed traffic: every lap is the same lap)"
     lines = [
         f"Task {summary['env']['id']}, {summary['budget_timesteps']} real steps per run, {summary['seeds']} seeds. "
-        f"Good driving: lap time within {100 * summary['tolerance']:.0f}% of {summary['reference']}'s "
-        f"{summary['reference_lap_time_s']:.2f} s. Mean [95% bootstrap CI].",
+        f"Final figures on {laps}{fixed}: reset seeds from each run's final_evaluation stream, never trained on "
+        f"(lab/seeding.py). Good driving, per lap: completed without a collision within "
+        f"{100 * summary['tolerance']:.0f}% of {summary['reference']}'s time on the same lap "
+        f"({summary['reference']} mean {summary['reference_lap_time_s']:.2f} s). Mean [95% bootstrap CI] over runs.",
         "",
-        "| method | runs reaching good | steps to good driving | late good laps | final lap time (s) "
-        "| mean speed (ft/s) | time above limit | collisions | filtered commands | training time (s) | env steps/s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| method | runs reaching good | steps to good driving | late good laps | held-out good laps "
+        "| held-out lap time (s) | mean speed (ft/s) | time above limit | collisions / lap | filtered / lap "
+        "| training time (s) | env steps/s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for method, e in summary["methods"].items():
         lines.append(
             f"| {method} | {e['reached_good']}/{e['runs']} | {_fmt(e['steps_to_good'], 0)} "
-            f"| {_fmt(e['late_good_share'], 0, 100)}% | {_fmt(e['final_lap_time_s'], 2)} "
-            f"| {_fmt(e['mean_speed_ftps'])} | {_fmt(e['fraction_above_limit'], 1, 100)}% | {_fmt(e['collisions'], 2)} "
-            f"| {_fmt(e['filtered_commands'], 1)} | {_fmt(e['wall_time_s'], 1)} | {_fmt(e['steps_per_s'], 0)} |"
+            f"| {_fmt(e['late_good_share'], 0, 100)}% | {_fmt(e.get('held_out_good_share'), 0, 100)}% "
+            f"| {_fmt(e['final_lap_time_s'], 2)} "
+            f"| {_fmt(e['mean_speed_ftps'])} | {_fmt(e['fraction_above_limit'], 1, 100)}% "
+            f"| {_fmt(e.get('collisions_per_lap'), 2)} "
+            f"| {_fmt(e.get('filtered_per_lap'), 1)} | {_fmt(e['wall_time_s'], 1)} | {_fmt(e['steps_per_s'], 0)} |"
         )
+    if any(e.get("gap_mean_lap_time_s") for e in summary["methods"].values()):
+        lines += [
+            "",
+            "Generalisation gap: held-out laps minus as many of the run's own training laps, replayed "
+            "(positive lap time: slower on laps never trained on).",
+            "",
+            "| method | held-out lap time (s) | training lap time (s) | lap time gap (s) | mean speed gap (ft/s) "
+            "| collisions / lap gap | filtered / lap gap | laps completed gap |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for method, e in summary["methods"].items():
+            lines.append(
+                f"| {method} | {_fmt(e['final_lap_time_s'], 2)} | {_fmt(e.get('training_lap_time_s'), 2)} "
+                f"| {_fmt(e.get('gap_mean_lap_time_s'), 2)} | {_fmt(e.get('gap_mean_speed_ftps'), 2)} "
+                f"| {_fmt(e.get('gap_collisions_per_lap'), 2)} | {_fmt(e.get('gap_filtered_per_lap'), 2)} "
+                f"| {_fmt(e.get('gap_laps_completed_share'), 0, 100)}% |"
+            )
     ratios = summary.get("dqn_to_icarus_steps_ratio")
     if ratios:
         lines.append("")
@@ -245,10 +318,24 @@ def markdown_table(summary: dict[str, Any]) -> str:
             dqn, icarus = key.split("/")
             text = f"{r['ratio']:.1f}x" if r["ratio"] is not None else f"undefined ({r['note']})"
             lines.append(f"- steps to good driving, {dqn} / {icarus}: {text}")
+    traffic = summary.get("held_out_traffic")
+    if traffic:
+        lines.append("")
+        lines.append(
+            f"Held-out traffic ({traffic['laps']} laps, traffic.png): {traffic['count_mean']:.1f} zombies a lap "
+            f"({traffic['count_range'][0]}..{traffic['count_range'][1]}), desired speeds "
+            + (
+                f"{traffic['speed_mean_ftps']:.1f} ft/s on average "
+                f"({traffic['speed_range_ftps'][0]:.1f}..{traffic['speed_range_ftps'][1]:.1f})."
+                if traffic["speed_mean_ftps"] is not None
+                else "none (no zombie)."
+            )
+        )
     lines.append("")
     lines.append(
         "`never`: no run of the method reached good driving within the budget "
         "(runs that never did are counted in `runs reaching good`, not dropped). "
-        f"`late good laps`: share of each run's last {LATE_EVALUATIONS} evaluations that were good driving."
+        f"`late good laps`: share of each run's last {LATE_EVALUATIONS} evaluations that were good driving. "
+        "`held-out good laps`: share of the held-out laps that were good driving."
     )
     return "\n".join(lines) + "\n"

@@ -123,10 +123,77 @@ def _scalar_action(action: Any) -> Any:
 
 
 def evaluate(
-    agent: Any, env: gym.Env, seeds: Sequence[int | None], *, deterministic: bool = True
+    agent: Any,
+    env: gym.Env,
+    seeds: Sequence[int | None],
+    *,
+    deterministic: bool = True,
+    traffic: list | None = None,
 ) -> list[EpisodeSummary]:
-    """One greedy episode per entry of ``seeds``, each reset with its seed (None: unseeded)."""
-    return [run_episode(agent, env, seed=seed, deterministic=deterministic) for seed in seeds]
+    """One greedy episode per entry of ``seeds``, each reset with its seed (None: unseeded).
+
+    ``traffic``, if given, gets each lap's ``info["traffic"]`` from its reset (None on fixed traffic).
+    """
+
+    def seen(_obs, info) -> None:
+        traffic.append(info.get("traffic"))
+
+    on_reset = seen if traffic is not None else None
+    return [run_episode(agent, env, seed=seed, deterministic=deterministic, on_reset=on_reset) for seed in seeds]
+
+
+GAP_MEASURES = ("mean_lap_time_s", "mean_speed_ftps", "collisions_per_lap", "filtered_per_lap", "laps_completed_share")
+"""What the generalisation gap compares: held-out laps minus training laps (a positive lap-time gap:
+slower on laps never trained on)."""
+
+
+def generalisation_gap(held_out: dict[str, Any], training: dict[str, Any]) -> dict[str, float | None]:
+    """Held-out minus training for each of :data:`GAP_MEASURES` (two :func:`aggregate` results)."""
+    gap: dict[str, float | None] = {}
+    for key in GAP_MEASURES:
+        a, b = held_out.get(key), training.get(key)
+        gap[key] = None if a is None or b is None else float(a) - float(b)
+    return gap
+
+
+def good_laps(
+    laps: Sequence[dict[str, Any]], reference: Sequence[dict[str, Any]], tolerance: float
+) -> list[bool | None]:
+    """Per lap: good driving against the reference's lap time *on the same lap* (same reset seed).
+
+    A lap is good when it was completed without a collision within ``(1 + tolerance)`` x the
+    reference's time on that lap; a lap with a collision is never good. None where the reference
+    did not complete that lap (no yardstick).
+    """
+    if len(laps) != len(reference):
+        raise ValueError(f"{len(laps)} laps against {len(reference)} reference laps: not the same laps")
+    verdicts: list[bool | None] = []
+    for lap, ref in zip(laps, reference):
+        if ref.get("lap_time_s") is None:
+            verdicts.append(None)
+        elif lap.get("collisions") or lap.get("lap_time_s") is None:
+            verdicts.append(False)
+        else:
+            verdicts.append(bool(lap["lap_time_s"] <= ref["lap_time_s"] * (1 + tolerance)))
+    return verdicts
+
+
+def traffic_summary(traffic: Sequence[dict[str, Any] | None]) -> dict[str, Any] | None:
+    """The variety of the evaluated laps' traffic: zombie counts and desired speeds (None: fixed traffic)."""
+    laps = [t for t in traffic if t is not None]
+    if not laps:
+        return None
+    counts = [t["count"] for t in laps]
+    speeds = [v for t in laps for v in t["desired_speeds_ftps"]]
+    return {
+        "laps": len(laps),
+        "counts": counts,
+        "count_mean": float(np.mean(counts)),
+        "count_range": [int(min(counts)), int(max(counts))],
+        "desired_speeds_ftps": speeds,
+        "speed_mean_ftps": float(np.mean(speeds)) if speeds else None,
+        "speed_range_ftps": [float(min(speeds)), float(max(speeds))] if speeds else None,
+    }
 
 
 def aggregate(summaries: Sequence[EpisodeSummary]) -> dict[str, Any]:
@@ -142,6 +209,10 @@ def aggregate(summaries: Sequence[EpisodeSummary]) -> dict[str, Any]:
         "collisions": int(np.sum([s.collisions for s in summaries])),
         "filtered_commands": int(np.sum([s.filtered_commands for s in summaries])),
         "mean_return": _nanmean([s.episode_return for s in summaries]),
+        "collisions_per_lap": float(np.mean([s.collisions for s in summaries])) if summaries else None,
+        "filtered_per_lap": float(np.mean([s.filtered_commands for s in summaries])) if summaries else None,
+        "laps_completed_share": len(laps) / len(summaries) if summaries else None,
+        "lap_time_se_s": float(np.std(laps, ddof=1) / np.sqrt(len(laps))) if len(laps) > 1 else None,
     }
 
 
@@ -177,15 +248,37 @@ def resolve_target(target: Path, config_path: Path | None) -> tuple[ExperimentCo
 
 
 def evaluate_target(
-    target: Path, *, episodes: int, seed: int, config_path: Path | None = None, video_dir: Path | None = None
+    target: Path,
+    *,
+    episodes: int,
+    seed: int | None = None,
+    config_path: Path | None = None,
+    video_dir: Path | None = None,
+    training_laps: bool = True,
 ) -> dict[str, Any]:
+    """Greedy laps of a saved agent: held-out laps, and (``training_laps``) as many replayed training laps.
+
+    ``seed`` None: the run's held-out ``final_evaluation`` laps (:mod:`lab.seeding`), the laps
+    ``icarus compare`` measures; an int: lap k reset with ``seed + k`` (which may be a training lap:
+    ``seed`` = the run's seed is training lap 0). Training laps are laps ``0 .. episodes - 1`` the run
+    trained on, replayed (:func:`lab.seeding.training_lap_seeds`), for the generalisation gap.
+    """
+    from lab import seeding
+
     config, model_path, default_out = resolve_target(target, config_path)
+    if seed is None:
+        seeds: list[int | None] = list(seeding.lap_seeds(config.seed, "final_evaluation", episodes))
+    else:
+        seeds = [seed + k for k in range(episodes)]
     env = config.make_env(render_mode="rgb_array" if video_dir else None)
     videos: list[Path] = []
+    traffic: list = []
+    training: list[EpisodeSummary] = []
+    training_traffic: list = []
     try:
         agent = load_agent(config, model_path, env)
         summaries = []
-        for k in range(episodes):
+        for k, lap_seed in enumerate(seeds):
             frames: list[np.ndarray] = []
             grab = None
             if video_dir is not None:
@@ -193,14 +286,34 @@ def evaluate_target(
                 def grab(*_seen, frames=frames):  # the frame after the reset and after every step
                     frames.append(env.render())
 
-            summaries.append(run_episode(agent, env, seed=seed + k, deterministic=True, on_step=grab, on_reset=grab))
+            def reset_seen(obs, info, grab=grab):
+                traffic.append(info.get("traffic"))
+                if grab is not None:
+                    grab(obs, info)
+
+            summaries.append(
+                run_episode(agent, env, seed=lap_seed, deterministic=True, on_step=grab, on_reset=reset_seen)
+            )
             if video_dir is not None:
                 videos.append(
                     write_gif(frames, Path(video_dir) / f"episode_{k}.gif", fps=env.metadata.get("render_fps", 4))
                 )
+        if training_laps:
+            training = evaluate(agent, env, seeding.training_lap_seeds(config.seed, episodes), traffic=training_traffic)
     finally:
         env.close()
-    return {"episodes": summaries, "model_path": model_path, "default_out": default_out, "videos": videos}
+    return {
+        "episodes": summaries,
+        "seeds": seeds,
+        "held_out": seed is None,
+        "training_episodes": training,
+        "traffic": traffic,
+        "training_traffic": training_traffic,
+        "run_seed": config.seed,
+        "model_path": model_path,
+        "default_out": default_out,
+        "videos": videos,
+    }
 
 
 def load_agent(config: ExperimentConfig, model_path: Path, env):
@@ -220,4 +333,29 @@ def write_gif(frames: list[np.ndarray], path: Path, *, fps: float) -> Path:
     images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
     with atomic_write(path, "wb") as handle:
         images[0].save(handle, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+    return path
+
+
+def plot_traffic(summary: dict[str, Any], path: Path, *, title: str) -> Path:
+    """Histograms of zombies per lap and desired speeds over the evaluated laps (the variety of traffic)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.2))
+    counts = summary["counts"]
+    left.hist(counts, bins=np.arange(min(counts) - 0.5, max(counts) + 1.5, 1.0), color="tab:blue")
+    left.set_xlabel("zombies in the lap")
+    left.set_ylabel("laps")
+    speeds = summary["desired_speeds_ftps"]
+    if speeds:
+        right.hist(speeds, bins=20, color="tab:orange")
+    right.set_xlabel("zombie desired speed (ft/s)")
+    right.set_ylabel("zombies")
+    fig.suptitle(f"{title} (n = {summary['laps']} laps)")
+    fig.tight_layout()
+    with atomic_write(path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=100)
+    plt.close(fig)
     return path

@@ -44,6 +44,7 @@ class Job:
     experiment: dict[str, Any]
     run_dir: str
     final_episodes: int = 0
+    training_laps: bool = False  # also replay as many training laps (the generalisation gap; compare)
 
 
 @dataclass
@@ -55,6 +56,10 @@ class JobResult:
     steps_per_s: float
     final: dict[str, Any] | None = None
     final_seeds: list[int] = field(default_factory=list)
+    final_laps: list[dict[str, Any]] = field(default_factory=list)  # per held-out lap (EpisodeSummary)
+    final_traffic: list[dict[str, Any] | None] = field(default_factory=list)  # each lap's drawn traffic
+    training: dict[str, Any] | None = None  # the same measures on replayed training laps
+    training_laps: list[dict[str, Any]] = field(default_factory=list)
 
 
 def slug(text: str) -> str:
@@ -63,7 +68,12 @@ def slug(text: str) -> str:
 
 
 def make_jobs(
-    out: Path, groups: dict[str, dict[str, Any]], seeds: Iterable[int], *, final_episodes: int = 0
+    out: Path,
+    groups: dict[str, dict[str, Any]],
+    seeds: Iterable[int],
+    *,
+    final_episodes: int = 0,
+    training_laps: bool = False,
 ) -> list[Job]:
     """Every (group, seed) job: the group's experiment mapping with the seed set."""
     seeds = list(seeds)
@@ -74,6 +84,7 @@ def make_jobs(
             {**experiment, "seed": seed},
             str(Path(out) / RUNS_DIR / slug(group) / f"seed_{seed}"),
             final_episodes,
+            training_laps,
         )
         for group, experiment in groups.items()
         for seed in seeds
@@ -89,18 +100,32 @@ def run_job(job: Job) -> JobResult:
 
     config = validate_experiment(job.experiment, check_env=False)
     result = train(config, Path(job.run_dir), progress=False)
-    final, seeds = None, []
+    final, seeds, laps, traffic, training, training_laps = None, [], [], [], None, []
     if job.final_episodes:
         seeds = seeding.lap_seeds(job.seed, "final_evaluation", job.final_episodes)
         env = config.make_env()
         try:
             agent = config.algorithm.load(result.model_path, env)
-            final = aggregate(evaluate(agent, env, seeds))
+            summaries = evaluate(agent, env, seeds, traffic=traffic)
+            final, laps = aggregate(summaries), [s.to_dict() for s in summaries]
+            if job.training_laps:
+                replayed = evaluate(agent, env, seeding.training_lap_seeds(job.seed, job.final_episodes))
+                training, training_laps = aggregate(replayed), [s.to_dict() for s in replayed]
         finally:
             env.close()
     wall = result.wall_time_s
     return JobResult(
-        job.group, job.seed, job.run_dir, wall, result.num_timesteps / wall if wall > 0 else float("nan"), final, seeds
+        job.group,
+        job.seed,
+        job.run_dir,
+        wall,
+        result.num_timesteps / wall if wall > 0 else float("nan"),
+        final,
+        seeds,
+        laps,
+        traffic,
+        training,
+        training_laps,
     )
 
 

@@ -1,0 +1,27 @@
+# Every method on pharos-accel-v1: the paper's task with a random slower leader (200..1500 ft ahead,
+# 30..60 ft/s) in half of the laps, drawn from the lap's seed, and a reward whose return ranks laps.
+# Training laps and evaluation laps come from disjoint seed streams (lab/seeding.py); the final
+# figures are on 20 held-out laps per run, judged per lap against the rule-based driver on the same lap.
+#   nice -n 10 python -m lab.cli compare configs/compare_accel_v1.yaml --out results/compare_accel_v1 --workers 2
+name: compare_accel_v1
+env:
+  id: pharos-accel-v1
+  config: {}
+budget_timesteps: 20000           # as compare_accel.yaml (~160 laps)
+seeds: 10
+first_seed: 0
+evaluation_interval: 1000         # 5 held-out laps every 1,000 steps: the learning curve
+evaluation_episodes: 5            # laps differ: a round is good when each of its 5 laps is good
+final_episodes: 20                # held-out laps per run for the table (and as many training laps: the gap)
+reference: rule_based
+tolerance: 0.05
+workers: 2
+methods:
+  icarus:
+    experiment: accel.yaml
+  icarus_bias:
+    experiment: accel_bias.yaml
+  dqn:
+    experiment: dqn_accel.yaml
+  rule_based:
+    experiment: rule_based_accel.yaml

@@ -1,0 +1,30 @@
+# Issue #6's experiment on pharos-multilane-v1: seeded random traffic (light preset, about 12 zombies
+# at 35..60 ft/s on 3 lanes, drawn on every reset) instead of v0's one fixed lap. The subsumption
+# stack (both applicability choices), monolithic Icarus on the 21 joint commands, DQN and the
+# rule-based driver (the reference for good driving, judged per lap on the same held-out lap).
+# Training laps and evaluation laps come from disjoint seed streams (lab/seeding.py).
+#   nice -n 10 python -m lab.cli compare configs/compare_multilane_v1.yaml --out results/compare_multilane_v1 --workers 2
+name: compare_multilane_v1
+env:
+  id: pharos-multilane-v1
+  config: {}
+budget_timesteps: 20000
+seeds: 10
+first_seed: 0
+evaluation_interval: 2000         # 5 held-out laps every 2,000 steps: the learning curves
+evaluation_episodes: 5
+final_episodes: 20                # held-out laps per run for the table (and as many training laps: the gap)
+reference: rule_based
+tolerance: 0.05
+workers: 2
+methods:
+  subsumption_close_ahead:
+    experiment: multilane_subsumption.yaml
+  subsumption_always:
+    experiment: multilane_subsumption_always.yaml
+  icarus_monolithic:
+    experiment: icarus_multilane.yaml
+  dqn:
+    experiment: dqn_multilane.yaml
+  rule_based:
+    experiment: rule_based_multilane.yaml
