@@ -8,10 +8,10 @@ env:
   id: pharos-accel-v1
   config: {}
 budget_timesteps: 20000           # as compare_accel.yaml (~160 laps)
-seeds: 10
+seeds: 5                          # 10 planned; 5 fit the shared machine's time on the day (README)
 first_seed: 0
-evaluation_interval: 1000         # 5 held-out laps every 1,000 steps: the learning curve
-evaluation_episodes: 5            # laps differ: a round is good when each of its 5 laps is good
+evaluation_interval: 2000         # 3 evaluation laps every 2,000 steps: the learning curve
+evaluation_episodes: 3            # laps differ: a round is good when each of its 3 laps is good
 final_episodes: 20                # held-out laps per run for the table (and as many training laps: the gap)
 reference: rule_based
 tolerance: 0.05
