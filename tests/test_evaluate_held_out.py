@@ -25,9 +25,10 @@ def test_evaluate_drives_held_out_laps_reports_the_gap_and_the_traffic(tmp_path,
     assert payload["held_out"] and payload["lap_seeds"] == seeding.lap_seeds(3, "final_evaluation", 12)
     assert len(payload["training_laps"]["episodes"]) == 12
     gap = payload["generalisation_gap"]
-    assert gap["mean_lap_time_s"] == payload["summary"]["mean_lap_time_s"] - payload["training_laps"]["summary"][
-        "mean_lap_time_s"
-    ]
+    assert (
+        gap["mean_lap_time_s"]
+        == payload["summary"]["mean_lap_time_s"] - payload["training_laps"]["summary"]["mean_lap_time_s"]
+    )
     env = gym.make("pharos-accel-v1")  # the traffic reported is the traffic of those laps
     counts = [env.reset(seed=s)[1]["traffic"]["count"] for s in payload["lap_seeds"]]
     assert payload["traffic"]["counts"] == counts and 0 < sum(counts) < 12
