@@ -1,7 +1,8 @@
-"""Policy steps per second of pharos-accel-v0 (default traffic) and highway-fast-v0, same process.
+"""Policy steps per second of the Pharos/R tasks and highway-fast-v0, same process.
 
-Random policy, fixed seed; episodes are reset as they end. Target (issue #2): >= 500 steps/s for
-pharos-accel-v0 and >= 10x highway-fast-v0. Usage: python benchmarks/env_speed.py [--steps N] [--highway-steps M]
+Random policy, fixed seed; episodes are reset as they end. Targets: >= 500 steps/s for
+pharos-accel-v0 and >= 10x highway-fast-v0 (issue #2); pharos-multilane-v1 at every traffic preset,
+heavy >= 50x highway-fast-v0 (issue 12). Usage: python benchmarks/env_speed.py [--steps N] [--highway-steps M]
 """
 
 from __future__ import annotations
@@ -13,11 +14,12 @@ import gymnasium as gym
 import highway_env  # noqa: F401  (registers highway-fast-v0)
 
 import envs  # noqa: F401  (registers pharos-*)
+from envs.env_config import TRAFFIC_PRESETS
 
 
-def steps_per_second(env_id: str, steps: int, seed: int = 0) -> float:
+def steps_per_second(env_id: str, steps: int, seed: int = 0, config: dict | None = None) -> float:
     """Mean env.step() rate over ``steps`` random-policy steps (reset time included, creation not)."""
-    env = gym.make(env_id)
+    env = gym.make(env_id, config=config) if config is not None else gym.make(env_id)
     env.reset(seed=seed)
     env.action_space.seed(seed)
     start = time.perf_counter()
@@ -43,9 +45,17 @@ def main() -> None:
     args = parser.parse_args()
     pharos = steps_per_second("pharos-accel-v0", args.steps, args.seed)
     multilane = steps_per_second("pharos-multilane-v0", args.steps, args.seed)
+    accel_v1 = steps_per_second("pharos-accel-v1", args.steps, args.seed)
+    presets = {
+        preset: steps_per_second("pharos-multilane-v1", args.steps, args.seed, {"traffic": {"preset": preset}})
+        for preset in TRAFFIC_PRESETS
+    }
     highway = steps_per_second("highway-fast-v0", args.highway_steps, args.seed)
     print(f"pharos-accel-v0:     {pharos:8.0f} steps/s")
     print(f"pharos-multilane-v0: {multilane:8.0f} steps/s")
+    print(f"pharos-accel-v1:     {accel_v1:8.0f} steps/s")
+    for preset, rate in presets.items():
+        print(f"pharos-multilane-v1 {preset + ':':<8}{rate:8.0f} steps/s  ({rate / highway:.1f}x highway-fast-v0)")
     print(f"highway-fast-v0:     {highway:8.0f} steps/s")
     print(f"ratio accel / highway-fast: {pharos / highway:.1f}x")
 
