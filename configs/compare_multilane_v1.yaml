@@ -8,10 +8,10 @@ name: compare_multilane_v1
 env:
   id: pharos-multilane-v1
   config: {}
-budget_timesteps: 15000           # v0's stacks settled within ~10,000 steps
-seeds: 5                          # 10 planned; 5 fit the shared machine's time on the day (README)
+budget_timesteps: 10000           # v0's stacks reached good driving within ~4,100 [3,100, 5,200] steps
+seeds: 3                          # 10 planned; 3 fit the shared machine's time on the day (README)
 first_seed: 0
-evaluation_interval: 2500         # 3 evaluation laps every 2,500 steps: the learning curves
+evaluation_interval: 1000         # 3 evaluation laps every 1,000 steps: the learning curves
 evaluation_episodes: 3            # a round is good when each of its 3 laps is good
 final_episodes: 20                # held-out laps per run for the table (and as many training laps: the gap)
 reference: rule_based
