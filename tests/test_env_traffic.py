@@ -172,3 +172,14 @@ def test_sorted_neighbour_search_finds_what_the_linear_search_found():
             if terminated or truncated:
                 break
     assert checked > 1000
+
+
+def test_a_density_at_jam_density_is_clipped_to_what_fits_and_never_loops():
+    jam = 5280.0 / (100.0 + CAR_LENGTH_FT)
+    env = gym.make("pharos-multilane-v1", config={"traffic": {"density_vpmpl": jam}})
+    counts = [traffic_of(env, s)["count"] for s in range(10)]
+    assert max(counts) <= 90 and min(counts) >= 70  # Poisson mean 3 x 29.1 = 87, clipped at 90
+    with pytest.raises(
+        ValueError, match=r"traffic.density_vpmpl' \(45.5 vehicles/mile/lane\) is above the jam density 45.4"
+    ):
+        gym.make("pharos-multilane-v1", config={"traffic": {"density_vpmpl": 45.5}})
