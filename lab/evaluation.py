@@ -16,6 +16,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from icarus.atomic import atomic_write
 from icarus.errors import UserError
 from icarus.sb3_surface import lap_completed
 from lab.experiment import ExperimentConfig, load_experiment_config
@@ -122,10 +123,77 @@ def _scalar_action(action: Any) -> Any:
 
 
 def evaluate(
-    agent: Any, env: gym.Env, seeds: Sequence[int | None], *, deterministic: bool = True
+    agent: Any,
+    env: gym.Env,
+    seeds: Sequence[int | None],
+    *,
+    deterministic: bool = True,
+    traffic: list | None = None,
 ) -> list[EpisodeSummary]:
-    """One greedy episode per entry of ``seeds``, each reset with its seed (None: unseeded)."""
-    return [run_episode(agent, env, seed=seed, deterministic=deterministic) for seed in seeds]
+    """One greedy episode per entry of ``seeds``, each reset with its seed (None: unseeded).
+
+    ``traffic``, if given, gets each lap's ``info["traffic"]`` from its reset (None on fixed traffic).
+    """
+
+    def seen(_obs, info) -> None:
+        traffic.append(info.get("traffic"))
+
+    on_reset = seen if traffic is not None else None
+    return [run_episode(agent, env, seed=seed, deterministic=deterministic, on_reset=on_reset) for seed in seeds]
+
+
+GAP_MEASURES = ("mean_lap_time_s", "mean_speed_ftps", "collisions_per_lap", "filtered_per_lap", "laps_completed_share")
+"""What the generalisation gap compares: held-out laps minus training laps (a positive lap-time gap:
+slower on laps never trained on)."""
+
+
+def generalisation_gap(held_out: dict[str, Any], training: dict[str, Any]) -> dict[str, float | None]:
+    """Held-out minus training for each of :data:`GAP_MEASURES` (two :func:`aggregate` results)."""
+    gap: dict[str, float | None] = {}
+    for key in GAP_MEASURES:
+        a, b = held_out.get(key), training.get(key)
+        gap[key] = None if a is None or b is None else float(a) - float(b)
+    return gap
+
+
+def good_laps(
+    laps: Sequence[dict[str, Any]], reference: Sequence[dict[str, Any]], tolerance: float
+) -> list[bool | None]:
+    """Per lap: good driving against the reference's lap time *on the same lap* (same reset seed).
+
+    A lap is good when it was completed without a collision within ``(1 + tolerance)`` x the
+    reference's time on that lap; a lap with a collision is never good. None where the reference
+    did not complete that lap (no yardstick).
+    """
+    if len(laps) != len(reference):
+        raise ValueError(f"{len(laps)} laps against {len(reference)} reference laps: not the same laps")
+    verdicts: list[bool | None] = []
+    for lap, ref in zip(laps, reference):
+        if ref.get("lap_time_s") is None:
+            verdicts.append(None)
+        elif lap.get("collisions") or lap.get("lap_time_s") is None:
+            verdicts.append(False)
+        else:
+            verdicts.append(bool(lap["lap_time_s"] <= ref["lap_time_s"] * (1 + tolerance)))
+    return verdicts
+
+
+def traffic_summary(traffic: Sequence[dict[str, Any] | None]) -> dict[str, Any] | None:
+    """The variety of the evaluated laps' traffic: zombie counts and desired speeds (None: fixed traffic)."""
+    laps = [t for t in traffic if t is not None]
+    if not laps:
+        return None
+    counts = [t["count"] for t in laps]
+    speeds = [v for t in laps for v in t["desired_speeds_ftps"]]
+    return {
+        "laps": len(laps),
+        "counts": counts,
+        "count_mean": float(np.mean(counts)),
+        "count_range": [int(min(counts)), int(max(counts))],
+        "desired_speeds_ftps": speeds,
+        "speed_mean_ftps": float(np.mean(speeds)) if speeds else None,
+        "speed_range_ftps": [float(min(speeds)), float(max(speeds))] if speeds else None,
+    }
 
 
 def aggregate(summaries: Sequence[EpisodeSummary]) -> dict[str, Any]:
@@ -141,6 +209,10 @@ def aggregate(summaries: Sequence[EpisodeSummary]) -> dict[str, Any]:
         "collisions": int(np.sum([s.collisions for s in summaries])),
         "filtered_commands": int(np.sum([s.filtered_commands for s in summaries])),
         "mean_return": _nanmean([s.episode_return for s in summaries]),
+        "collisions_per_lap": float(np.mean([s.collisions for s in summaries])) if summaries else None,
+        "filtered_per_lap": float(np.mean([s.filtered_commands for s in summaries])) if summaries else None,
+        "laps_completed_share": len(laps) / len(summaries) if summaries else None,
+        "lap_time_se_s": float(np.std(laps, ddof=1) / np.sqrt(len(laps))) if len(laps) > 1 else None,
     }
 
 
@@ -179,15 +251,28 @@ def evaluate_target(
     target: Path,
     *,
     episodes: int,
-    seed: int,
+    seed: int | None = None,
     config_path: Path | None = None,
     video_dir: Path | None = None,
     speed_up: float = 1.0,
+    training_laps: bool = True,
 ) -> dict[str, Any]:
-    """Greedy episodes of the model ``target`` names; with ``video_dir``, each filmed
-    (:mod:`lab.video`: GIFs with a readout and a strip map at ``speed_up`` times real time, and
-    MP4s where moviepy is installed)."""
+    """Greedy laps of a saved agent: held-out laps, and (``training_laps``) as many replayed training laps.
+
+    ``seed`` None: the run's held-out ``final_evaluation`` laps (:mod:`lab.seeding`), the laps
+    ``icarus compare`` measures; an int: lap k reset with ``seed + k`` (which may be a training lap:
+    ``seed`` = the run's seed is training lap 0). Training laps are laps ``0 .. episodes - 1`` the run
+    trained on, replayed (:func:`lab.seeding.training_lap_seeds`), for the generalisation gap. With
+    ``video_dir``, each held-out lap is filmed (:mod:`lab.video`: GIFs with a readout and a strip map at
+    ``speed_up`` times real time, and MP4s where moviepy is installed).
+    """
+    from lab import seeding
+
     config, model_path, default_out = resolve_target(target, config_path)
+    if seed is None:
+        seeds: list[int | None] = list(seeding.lap_seeds(config.seed, "final_evaluation", episodes))
+    else:
+        seeds = [seed + k for k in range(episodes)]
     readout = None
     if video_dir is not None:
         from lab import video
@@ -195,13 +280,16 @@ def evaluate_target(
         video.quiet_headless_rendering()
     env = config.make_env(render_mode="rgb_array" if video_dir else None)
     videos: list[Path] = []
+    traffic: list = []
+    training: list[EpisodeSummary] = []
+    training_traffic: list = []
     try:
         if video_dir is not None:
             env, readout = video.video_env(env, Path(video_dir), speed_up=speed_up)
         agent = load_agent(config, model_path, env)
         summaries = []
-        for k in range(episodes):
-            summaries.append(run_episode(agent, env, seed=seed + k, deterministic=True))
+        for k, lap_seed in enumerate(seeds):
+            summaries += evaluate(agent, env, [lap_seed], traffic=traffic)
             if readout is not None:
                 videos.append(
                     video.write_gif(
@@ -210,9 +298,29 @@ def evaluate_target(
                 )
     finally:
         env.close()
+    if training_laps:  # on an unfilmed env: the videos are of the held-out laps only
+        plain = config.make_env()
+        try:
+            agent = load_agent(config, model_path, plain)
+            training = evaluate(
+                agent, plain, seeding.training_lap_seeds(config.seed, episodes), traffic=training_traffic
+            )
+        finally:
+            plain.close()
     if video_dir is not None:
         videos += sorted(Path(video_dir).glob("video-episode-*.mp4"))
-    return {"episodes": summaries, "model_path": model_path, "default_out": default_out, "videos": videos}
+    return {
+        "episodes": summaries,
+        "seeds": seeds,
+        "held_out": seed is None,
+        "training_episodes": training,
+        "traffic": traffic,
+        "training_traffic": training_traffic,
+        "run_seed": config.seed,
+        "model_path": model_path,
+        "default_out": default_out,
+        "videos": videos,
+    }
 
 
 def load_agent(config: ExperimentConfig, model_path: Path, env):
@@ -236,3 +344,28 @@ def load_agent(config: ExperimentConfig, model_path: Path, env):
         raise UserError(f"cannot load {model_path}: {error}") from None
     except (AssertionError, TypeError, IndexError, AttributeError) as error:  # SB3 on a foreign zip
         raise UserError(f"cannot load {model_path}: not a valid {algorithm.name} save ({error})") from None
+
+
+def plot_traffic(summary: dict[str, Any], path: Path, *, title: str) -> Path:
+    """Histograms of zombies per lap and desired speeds over the evaluated laps (the variety of traffic)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.2))
+    counts = summary["counts"]
+    left.hist(counts, bins=np.arange(min(counts) - 0.5, max(counts) + 1.5, 1.0), color="tab:blue")
+    left.set_xlabel("zombies in the lap")
+    left.set_ylabel("laps")
+    speeds = summary["desired_speeds_ftps"]
+    if speeds:
+        right.hist(speeds, bins=20, color="tab:orange")
+    right.set_xlabel("zombie desired speed (ft/s)")
+    right.set_ylabel("zombies")
+    fig.suptitle(f"{title} (n = {summary['laps']} laps)")
+    fig.tight_layout()
+    with atomic_write(path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=100)
+    plt.close(fig)
+    return path
