@@ -9,8 +9,10 @@ conditions:                       # the first is the baseline of the reduction
   without bias: [agent.bias_from_past_experience=false]
   with bias: [agent.bias_from_past_experience=true]
 settling:                         # lab/settling.py: the definition and why these defaults
-  band_ftps: 5.0
+  band_ftps: 2.5                  # 62.5-67.5 ft/s about v* = 65: steady cruising at 60 is not settled
   min_stretch_ft: 1000.0
   max_excursion_steps: 3
+  max_overshoot_ftps: 20.0        # never above 85 ft/s afterwards (null: off)
+  max_departure_ft: 1000.0        # never out of band for more than 1000 ft afterwards (null: off)
 plots_per_condition: 3
 workers: 2

@@ -47,6 +47,8 @@ PAPER_REDUCTION = 1 - 3436.0 / 4897.0
 #: section 3: after a reset "the average acceleration is in the region of 15 ft/s^2"
 PAPER_REACCELERATION_FTPS2 = 15.0
 #: the climb measures, per run: (CSV column, what it averages)
+#: the settling definition's defaults, written once in lab/settling.py
+_CRITERION = SettlingCriterion()
 CLIMBS = (
     ("climb_first_lap_ftps2", "first lap"),
     ("climb_first_reset_ftps2", "after the first reset"),
@@ -55,13 +57,15 @@ CLIMBS = (
 
 
 class SettlingSection(StrictModel):
-    """The knobs of :class:`lab.settling.SettlingCriterion` (its docstring says what each means)."""
+    """The knobs of :class:`lab.settling.SettlingCriterion`; its docstring says what each means and
+    gives the defaults (``SettlingCriterion.lenient()``: the first definition, kept for comparison,
+    ``configs/reproduce_lenient.yaml``)."""
 
-    band_ftps: float = Field(5.0, gt=0)
-    min_stretch_ft: float = Field(1000.0, gt=0)
-    max_excursion_steps: int = Field(3, ge=0)
-    max_overshoot_ftps: float | None = Field(None, ge=0)
-    max_departure_ft: float | None = Field(None, ge=0)
+    band_ftps: float = Field(_CRITERION.band_ftps, gt=0)
+    min_stretch_ft: float = Field(_CRITERION.min_stretch_ft, gt=0)
+    max_excursion_steps: int = Field(_CRITERION.max_excursion_steps, ge=0)
+    max_overshoot_ftps: float | None = Field(_CRITERION.max_overshoot_ftps, ge=0, description="None: off")
+    max_departure_ft: float | None = Field(_CRITERION.max_departure_ft, ge=0, description="None: off")
 
 
 class ReproduceConfig(StrictModel):
@@ -387,4 +391,11 @@ def claims_table(summary: dict[str, Any]) -> list[str]:
         + " | ".join(cells)
         + " | none (it oscillates about the limit) |"
     )
+    overshoot = summary.get("criterion", {}).get("max_overshoot_ftps")
+    if overshoot is not None and overshoot <= m["overshoot_ftps"]:
+        lines.append("")
+        lines.append(
+            f"No settled run exceeds the limit by > {m['overshoot_ftps']:g} ft/s afterwards by construction: "
+            f"settling.max_overshoot_ftps = {overshoot:g} puts the settling point after the last such speeding."
+        )
     return lines

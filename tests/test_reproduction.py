@@ -186,3 +186,16 @@ def test_claims_average_the_climbs_and_count_overshooting_runs():
     assert "| mean acceleration 0 → 60 ft/s, first lap (ft/s²) | 3.0 [" in table
     assert "median 6.0 (1/2 runs) |" in table
     assert "| runs exceeding the limit by > 20 ft/s after settling | 1/2 settled runs | 0/1 settled runs |" in table
+
+
+def test_the_configs_carry_the_new_and_the_lenient_settling_definitions():
+    from lab.reproduction import load_reproduce_config
+    from lab.settling import SettlingCriterion
+
+    new, _ = load_reproduce_config(ROOT / "configs" / "reproduce.yaml")
+    assert SettlingCriterion(**new.settling.model_dump()) == SettlingCriterion()
+    assert ReproduceConfig(experiment="x.yaml").settling == new.settling
+    lenient, _ = load_reproduce_config(ROOT / "configs" / "reproduce_lenient.yaml")
+    assert SettlingCriterion(**lenient.settling.model_dump()) == SettlingCriterion.lenient()
+    off, _ = load_reproduce_config(ROOT / "configs" / "reproduce.yaml", ["settling.max_departure_ft=null"])
+    assert off.settling.max_departure_ft is None and off.settling.max_overshoot_ftps == 20.0
