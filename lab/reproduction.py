@@ -10,7 +10,9 @@ relative reduction with its own interval, and the paper's figures beside them.
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -399,3 +401,145 @@ def claims_table(summary: dict[str, Any]) -> list[str]:
             f"settling.max_overshoot_ftps = {overshoot:g} puts the settling point after the last such speeding."
         )
     return lines
+
+
+#: the sensitivity table's rows: one knob of the settling definition moved at a time from the
+#: default (lab/settling.py), and the first definition whole
+SENSITIVITY_GRID: tuple[tuple[str, dict[str, Any]], ...] = (
+    ("default (new definition)", {}),
+    ("band_ftps=1.25", {"band_ftps": 1.25}),
+    ("band_ftps=5", {"band_ftps": 5.0}),
+    ("min_stretch_ft=500", {"min_stretch_ft": 500.0}),
+    ("min_stretch_ft=2000", {"min_stretch_ft": 2000.0}),
+    ("min_stretch_ft=3500", {"min_stretch_ft": 3500.0}),
+    ("max_excursion_steps=0", {"max_excursion_steps": 0}),
+    ("max_excursion_steps=1", {"max_excursion_steps": 1}),
+    ("max_excursion_steps=6", {"max_excursion_steps": 6}),
+    ("max_overshoot_ftps=10", {"max_overshoot_ftps": 10.0}),
+    ("max_overshoot_ftps=30", {"max_overshoot_ftps": 30.0}),
+    ("max_overshoot_ftps=null (off)", {"max_overshoot_ftps": None}),
+    ("max_departure_ft=500", {"max_departure_ft": 500.0}),
+    ("max_departure_ft=2000", {"max_departure_ft": 2000.0}),
+    ("max_departure_ft=null (off)", {"max_departure_ft": None}),
+    ("both for-good checks off", {"max_overshoot_ftps": None, "max_departure_ft": None}),
+    ("lenient (first definition)", dataclasses.asdict(SettlingCriterion.lenient())),
+    ("lenient, max_excursion_steps=0", {**dataclasses.asdict(SettlingCriterion.lenient()), "max_excursion_steps": 0}),
+    ("lenient, max_excursion_steps=6", {**dataclasses.asdict(SettlingCriterion.lenient()), "max_excursion_steps": 6}),
+)
+SENSITIVITY_RUNS = (12, 30, 100)
+#: z for a two-sided 95% interval, and for 80% power at that level
+Z95, Z_POWER80 = 1.96, 0.8416
+
+
+def sensitivity(
+    config: ReproduceConfig,
+    base: dict[str, Any],
+    source: Path,
+    out: Path,
+    *,
+    runs: tuple[int, ...] = SENSITIVITY_RUNS,
+    log: Log = default_log,
+) -> dict[str, Any]:
+    """Re-measure the sweep in ``source`` under every row of :data:`SENSITIVITY_GRID`, on its first
+    12, 30 and 100 seeds (each exactly that reproduction, see :func:`reproduce`), and write
+    ``sensitivity.md`` and ``sensitivity.json`` to ``out``: the paired reduction with its 95%
+    interval per row and sample size, and a power statement per row from the largest sample."""
+    experiments = condition_experiments(config, base)
+    largest = max(runs)
+    seeds = range(config.first_seed, config.first_seed + largest)
+    results = [r for r in read_results(source) if r.group in experiments and r.seed in seeds]
+    if len(results) != len(experiments) * largest:
+        raise UserError(f"--sensitivity: {source} does not hold {largest} runs per condition ({len(results)} runs)")
+    _, target, _ = _target_speed(next(iter(experiments.values())))
+    trajectories = [(r, read_trajectory(RunFolder(r.run_dir).trajectory)) for r in results]
+    log(f"re-measuring {len(trajectories)} runs under {len(SENSITIVITY_GRID)} settling criteria")
+    table = []
+    for name, knobs in SENSITIVITY_GRID:
+        settling = {**config.settling.model_dump(), **knobs}
+        criterion = SettlingCriterion(**settling)
+        rows = []
+        for result, columns in trajectories:
+            s = settling_point(
+                columns["cumulative_distance_ft"],
+                columns["speed_ftps"],
+                columns["lap"],
+                target_ftps=target,
+                criterion=criterion,
+            )
+            rows.append(
+                {
+                    "condition": result.group,
+                    "seed": result.seed,
+                    "settled": s.settled,
+                    "settling_distance_ft": s.distance_ft,
+                    "distance_driven_ft": float(columns["cumulative_distance_ft"][-1]),
+                }
+            )
+        cells = {}
+        for n in runs:
+            sub = config.model_copy(update={"runs": n})
+            mine = [r for r in rows if r["seed"] < config.first_seed + n]
+            summary = summarise(sub, mine)
+            cells[str(n)] = {"conditions": summary["conditions"], "reductions": summary["reductions"]}
+        table.append({"row": name, "criterion": settling, "by_runs": cells, "power": power(cells[str(largest)])})
+    document = {"source": str(source), "runs": list(runs), "target_speed_ftps": target, "rows": table}
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "sensitivity.json", json.dumps(document, indent=2) + "\n")
+    atomic_write_text(out / "sensitivity.md", sensitivity_table(document))
+    return document
+
+
+def power(cell: dict[str, Any]) -> dict[str, Any]:
+    """Runs per condition the measured reduction needs for a 95% interval that excludes zero: the
+    interval's half-width shrinks as ``1 / sqrt(n)``, so from ``n`` runs with half-width ``h`` and
+    point ``r``, ``n (h / r)^2`` runs put the bound at zero for this very estimate, and
+    ``n ((1.96 + 0.84) / 1.96 * h / r)^2`` exclude zero in 80% of repetitions (normal approximation)."""
+    reduction = next(iter(cell["reductions"].values()))
+    n = next(iter(cell["conditions"].values()))["runs"]
+    point = reduction["reduction"]
+    half = (reduction["ci95"][1] - reduction["ci95"][0]) / 2
+    if not point > 0 or not half > 0:
+        return {"runs_for_ci_excluding_zero": None, "runs_for_80pct_power": None}
+    ratio = half / point
+    return {
+        "runs_for_ci_excluding_zero": math.ceil(n * ratio**2),
+        "runs_for_80pct_power": math.ceil(n * ((Z95 + Z_POWER80) / Z95 * ratio) ** 2),
+    }
+
+
+def sensitivity_table(document: dict[str, Any]) -> str:
+    runs = document["runs"]
+    largest = str(max(runs))
+    lines = [
+        "| settling criterion (one knob moved from the default) | "
+        + " | ".join(f"reduction, {n} runs [95% CI]" for n in runs)
+        + f" | without / with bias, {largest} runs (ft) | runs needed: CI excludes 0 / 80% power |",
+        "|---|" + "---|" * len(runs) + "---|---|",
+    ]
+    for row in document["rows"]:
+        cells = []
+        for n in runs:
+            r = next(iter(row["by_runs"][str(n)]["reductions"].values()))
+            cells.append(f"{100 * r['reduction']:.1f}% [{100 * r['ci95'][0]:.1f}, {100 * r['ci95'][1]:.1f}]")
+        conditions = list(row["by_runs"][largest]["conditions"].values())
+        means = " / ".join(
+            (">= " if c["censored"] else "")
+            + f"{c['mean_ft']:.0f}"
+            + (f" ({c['settled']}/{c['runs']})" if c["censored"] else "")
+            for c in conditions
+        )
+        p = row["power"]
+        need = (
+            f"{p['runs_for_ci_excluding_zero']} / {p['runs_for_80pct_power']}"
+            if p["runs_for_ci_excluding_zero"] is not None
+            else "- (no reduction)"
+        )
+        lines.append(f"| {row['row']} | " + " | ".join(cells) + f" | {means} | {need} |")
+    lines.append("")
+    lines.append(
+        f"Runs needed (per condition): from the {largest}-run interval, scaled as 1/sqrt(n); the first figure puts "
+        "the lower bound of the 95% interval at zero for the measured reduction, the second excludes zero in 80% "
+        "of repetitions (normal approximation)."
+    )
+    return "\n".join(lines) + "\n"

@@ -74,6 +74,18 @@ def test_tiny_reproduction_writes_table_csv_and_figures(tmp_path, capsys):
         == 0
     )
     assert json.loads((again / "summary.json").read_text())["criterion"]["band_ftps"] == 10.0
+    # The sensitivity table re-measures the same runs: its lenient row at 2 runs is the lenient
+    # reproduction of those runs, its default row the default one.
+    from lab.reproduction import SENSITIVITY_GRID, load_reproduce_config, sensitivity
+
+    loaded, base = load_reproduce_config(config)
+    document = sensitivity(loaded, base, out, tmp_path / "sens", runs=(1, 2))
+    assert [row["row"] for row in document["rows"]] == [name for name, _ in SENSITIVITY_GRID]
+    default = document["rows"][0]["by_runs"]["2"]["reductions"]["with bias"]["reduction"]
+    assert default == pytest.approx(summary["reductions"]["with bias"]["reduction"])
+    assert "| lenient (first definition) | " in (tmp_path / "sens" / "sensitivity.md").read_text()
+    assert main(["reproduce", "--config", str(config), "--sensitivity", "--out", str(tmp_path / "s2")]) == 2
+    assert "give --reanalyse DIR" in capsys.readouterr().err
 
 
 def test_unsettled_runs_count_at_the_distance_they_drove_and_are_flagged():
@@ -199,3 +211,17 @@ def test_the_configs_carry_the_new_and_the_lenient_settling_definitions():
     assert SettlingCriterion(**lenient.settling.model_dump()) == SettlingCriterion.lenient()
     off, _ = load_reproduce_config(ROOT / "configs" / "reproduce.yaml", ["settling.max_departure_ft=null"])
     assert off.settling.max_departure_ft is None and off.settling.max_overshoot_ftps == 20.0
+
+
+def test_power_scales_the_interval_as_one_over_root_n():
+    from lab.reproduction import power
+
+    # 100 runs, reduction 25% with half-width 12.5%: n (h/r)^2 = 25 runs put the bound at zero;
+    # 80% power needs (2.8016 / 1.96)^2 times that.
+    cell = {
+        "conditions": {"without bias": {"runs": 100}},
+        "reductions": {"with bias": {"reduction": 0.25, "ci95": [0.125, 0.375]}},
+    }
+    assert power(cell) == {"runs_for_ci_excluding_zero": 25, "runs_for_80pct_power": 52}
+    cell["reductions"]["with bias"]["reduction"] = -0.1
+    assert power(cell)["runs_for_ci_excluding_zero"] is None

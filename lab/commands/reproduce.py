@@ -11,6 +11,7 @@ examples:
   icarus reproduce --runs 30 --out results/reproduce-30
   icarus reproduce --runs 30 --reanalyse results/reproduce-30 --out results/stretch-3500 \
       --set settling.min_stretch_ft=3500
+  icarus reproduce --reanalyse results/reproduce-100 --sensitivity --out results/reproduce-100-sensitivity
 """
 
 DEFAULT_CONFIG = Path("configs/reproduce.yaml")
@@ -52,12 +53,18 @@ def add_parser(subparsers) -> None:
         help="do not train: re-measure the runs of an earlier reproduction in DIR (e.g. with another "
         "--set settling.*) and write the analysis to --out",
     )
+    parser.add_argument(
+        "--sensitivity",
+        action="store_true",
+        help="with --reanalyse DIR (100 runs per condition): re-measure its first 12, 30 and 100 runs under "
+        "every knob of the settling definition and write sensitivity.md and sensitivity.json to --out",
+    )
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from icarus.errors import UserError
-    from lab.reproduction import load_reproduce_config, markdown_table, reproduce
+    from lab.reproduction import load_reproduce_config, markdown_table, reproduce, sensitivity
 
     if args.runs is not None and args.runs < 1:
         raise UserError(f"--runs must be at least 1, got {args.runs}")
@@ -66,6 +73,13 @@ def run(args: argparse.Namespace) -> int:
     config, base = load_reproduce_config(args.config, args.overrides)
     updates = {k: v for k, v in {"runs": args.runs, "workers": args.workers}.items() if v is not None}
     config = config.model_copy(update=updates)
+    if args.sensitivity:
+        if args.reanalyse is None:
+            raise UserError("--sensitivity re-measures a finished reproduction: give --reanalyse DIR")
+        document = sensitivity(config, base, args.reanalyse, args.out)
+        print((args.out / "sensitivity.md").read_text(), end="")
+        print(f"written to {args.out}: sensitivity.md, sensitivity.json ({len(document['rows'])} criteria)")
+        return 0
     summary = reproduce(config, base, args.out, reanalyse=args.reanalyse)
     print(markdown_table(summary))
     print(f"written to {args.out}: table.md, summary.json, settling.csv, {', '.join(summary['figures'])}")
