@@ -100,6 +100,24 @@ class RunFolder:
     def is_empty(self) -> bool:
         return not self.path.exists() or not any(self.path.iterdir())
 
+    def monitor_start_time(self) -> float | None:
+        """The ``t_start`` in ``monitor.csv``'s header (None without a readable one).
+
+        A resumed Monitor takes it over, so that its rows' ``t`` (seconds since ``t_start``) keep
+        growing across resumes: SB3's ``load_results`` orders episodes by ``t``, and a fresh
+        ``t_start`` would sort every resumed lap before the earlier ones.
+        """
+        import json
+
+        try:
+            with self.monitor.open(encoding="utf-8") as handle:
+                first = handle.readline()
+            header = json.loads(first[1:]) if first.startswith("#") else {}
+            start = float(header["t_start"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+        return start
+
     def latest_checkpoint(self, suffix: str) -> tuple[int, Path] | None:
         """The checkpoint with the most steps, as ``(steps, path)``; None without any."""
         best: tuple[int, Path] | None = None

@@ -97,6 +97,8 @@ def _run(config: ExperimentConfig, run: RunFolder, *, start, progress, extra_cal
         filename=str(run.monitor),
         override_existing=not (resuming and run.monitor.exists()),
     )
+    if resuming and (started := run.monitor_start_time()) is not None:
+        env.t_start = started  # monitor.csv's ``t`` keeps growing across resumes (SB3 sorts by it)
     eval_env = None
     try:
         if found is not None:
