@@ -141,3 +141,23 @@ def test_random_kills_then_resume_leave_consistent_logs(tmp_path):
 def test_many_random_kills_then_resume_leave_consistent_logs(tmp_path, seed):
     kill_and_resume(tmp_path, seed, 8)
     check_run(tmp_path / "run")
+
+
+def test_a_kill_right_after_the_checkpoint_of_an_evaluation_step_keeps_that_evaluation(tmp_path):
+    """Item 7: the checkpoint at step 6000 used to be saved before the evaluation at 6000, so a
+    kill between them lost that evaluation for good."""
+    (tmp_path / "exp.yaml").write_text(CONFIG)
+    run = tmp_path / "run"
+    process = _start(["train", str(tmp_path / "exp.yaml"), "--out", str(run), "--no-progress"])
+    checkpoint = run / "checkpoints" / f"model_{EVALUATION}_steps.npz"
+    deadline = time.monotonic() + 120
+    while process.is_alive() and not checkpoint.exists() and time.monotonic() < deadline:
+        time.sleep(0.001)
+    os.kill(process.pid, signal.SIGKILL)
+    process.join(30)
+    with np.load(run / "evaluations.npz") as evaluations:
+        assert EVALUATION in evaluations["timesteps"].tolist()  # written before the checkpoint
+    process = _start(["train", "--resume", str(run), "--no-progress"])
+    process.join(300)
+    assert process.exitcode == 0
+    check_run(run)
