@@ -20,7 +20,6 @@ import socket
 import threading
 import time
 from collections.abc import Callable, Mapping
-from concurrent.futures import Future
 from typing import Any
 
 import gymnasium as gym
@@ -65,58 +64,6 @@ def _short(text: str, limit: int = 200) -> str:
 
 #: longest ``message`` of an error reply (an env's exception text may quote a large input)
 MAX_ERROR_MESSAGE = 1000
-
-
-class _RequestTimeout(Exception):
-    """An env call did not return within the server's request timeout."""
-
-
-class _EnvWorker:
-    """Runs one connection's env calls (make excepted) in a daemon thread, so that the connection
-    thread can stop waiting after ``request_timeout`` seconds.
-
-    Python cannot stop a thread: a call that overruns is abandoned, with its env, and the
-    connection is closed with a fatal ``timeout`` error, freeing its slot; the worker thread, being
-    a daemon, cannot keep the process alive after shutdown.
-    """
-
-    def __init__(self, name: str) -> None:
-        self._requests: list[tuple[Callable[[], Any], Future]] = []
-        self._ready = threading.Condition()
-        self._stopped = False
-        self.thread = threading.Thread(target=self._run, name=name, daemon=True)
-        self.thread.start()
-
-    def _run(self) -> None:
-        while True:
-            with self._ready:
-                while not self._requests and not self._stopped:
-                    self._ready.wait()
-                if not self._requests:
-                    return
-                call, future = self._requests.pop(0)
-            if future.set_running_or_notify_cancel():
-                try:
-                    future.set_result(call())
-                except BaseException as error:  # handed to the connection thread
-                    future.set_exception(error)
-
-    def call(self, function: Callable[[], Any], timeout: float | None) -> Any:
-        future: Future = Future()
-        with self._ready:
-            self._requests.append((function, future))
-            self._ready.notify()
-        try:
-            return future.result(timeout)
-        except TimeoutError:
-            if future.done():  # the call itself raised TimeoutError
-                raise
-            raise _RequestTimeout from None
-
-    def stop(self) -> None:
-        with self._ready:
-            self._stopped = True
-            self._ready.notify()
 
 
 def _digest(token: str) -> bytes:
@@ -180,7 +127,10 @@ class _Connection:
         self.reader = FrameReader(sock, server.max_request_bytes, frame_timeout=server.idle_timeout)
         self.send_lock = threading.Lock()
         self.env: gym.Env | None = None
-        self.worker = _EnvWorker(f"remote-env-{number}-env")
+        #: when the running env call (reset/step/render) started, for the server's watchdog
+        self.busy_since: float | None = None
+        self.busy_what = ""
+        self.timed_out = False
         self.needs_reset = True
         self.in_episode = False
         self.episode_steps = 0
@@ -263,11 +213,10 @@ class _Connection:
             self._finish(started)
 
     def _finish(self, started: float) -> None:
-        if self.in_episode and not self.closed_by_client and not self.server.stopping:
+        if self.in_episode and not self.closed_by_client and not self.server.stopping and not self.timed_out:
             logger.warning("%s: client disconnected mid-episode after %d steps", self.name, self.episode_steps)
         _close_env(self.env)
         self.env = None
-        self.worker.stop()
         self.server._release(self)
         self._end(close=True)
         logger.info("%s: connection closed after %.1f s", self.name, time.monotonic() - started)
@@ -382,17 +331,25 @@ class _Connection:
         return True
 
     def _env_call(self, what: str, function: Callable[[], Any]) -> Any:
-        """``function()`` in the env worker, bounded by the server's request timeout."""
-        timeout = self.server.request_timeout
+        """``function()``, marked busy so that the server's watchdog can time it out.
+
+        Python cannot stop a thread: a call that overruns ``request_timeout`` is abandoned by the
+        watchdog (:meth:`EnvServer._watch`), which tells the client, closes the connection and
+        frees its slot; this thread, a daemon, finishes whenever the call returns (or never).
+        """
+        self.busy_what = what
+        self.busy_since = time.monotonic()
         try:
-            return self.worker.call(function, timeout)
-        except _RequestTimeout:
-            self.env = None  # still in use by the abandoned call: not closed under its feet
-            self.in_episode = False
-            logger.warning("%s: %s still running after %g s; abandoning it and its env", self.name, what, timeout)
-            raise _Fatal(
-                "timeout", f"{what} did not return within the server's request timeout of {timeout:g} s"
-            ) from None
+            return function()
+        finally:
+            self.busy_since = None
+
+    def time_out(self) -> None:
+        """From the watchdog thread: the running env call overran the request timeout."""
+        self.timed_out = True
+        timeout = self.server.request_timeout
+        logger.warning("%s: %s still running after %g s; abandoning it and its env", self.name, self.busy_what, timeout)
+        self.abort("timeout", f"{self.busy_what} did not return within the server's request timeout of {timeout:g} s")
 
     def _env_failed(self, what: str, error: Exception) -> None:
         self.needs_reset = True
@@ -420,8 +377,6 @@ class _Connection:
         try:
             obs, info = self._env_call("reset", lambda: self.env.reset(seed=seed, options=options))
             reply = {"type": "reset_result", "obs": codec.encode_value(obs), "info": codec.encode_value(info)}
-        except _Fatal:
-            raise
         except Exception as error:
             self._env_failed("reset", error)
             return
@@ -462,8 +417,6 @@ class _Connection:
             self.in_episode = False
             self.send_error("reset_needed", f"step: {error}")
             return
-        except _Fatal:
-            raise
         except Exception as error:
             self._env_failed("step", error)
             return
@@ -480,8 +433,6 @@ class _Connection:
         try:
             frame = self._env_call("render", self._locked_render)
             encoded = codec.encode_value(frame, binary=True)
-        except _Fatal:
-            raise
         except Exception as error:
             logger.warning("%s: the environment raised in render", self.name, exc_info=True)
             self.send_error("env_error", f"render: {type(error).__name__}: {error}", remote_type=type(error).__name__)
@@ -594,10 +545,12 @@ class EnvServer:
         selector.register(self._listener, selectors.EVENT_READ)
         selector.register(self._wake_r, selectors.EVENT_READ)
         try:
+            tick = min(1.0, self.request_timeout / 10)
             while not self._stop.is_set():
-                for key, _ in selector.select(timeout=1.0):
+                for key, _ in selector.select(timeout=tick):
                     if key.fileobj is self._listener and not self._stop.is_set():
                         self._accept()
+                self._watch()
         finally:
             selector.close()
             self._cleanup()
@@ -641,6 +594,21 @@ class EnvServer:
             return
         logger.info("%s: connected", connection.name)
         connection.thread.start()
+
+    def _watch(self) -> None:
+        """Time out env calls running longer than ``request_timeout``: the client gets a fatal
+        ``timeout`` error and the connection's slot is freed at once (its thread is abandoned)."""
+        now = time.monotonic()
+        with self._lock:
+            overdue = [
+                c
+                for c in self._connections
+                if c.busy_since is not None and now - c.busy_since > self.request_timeout and not c.timed_out
+            ]
+            for connection in overdue:
+                self._connections.discard(connection)
+        for connection in overdue:
+            connection.time_out()
 
     def _release(self, connection: _Connection) -> None:
         with self._lock:
