@@ -255,3 +255,20 @@ def test_a_reply_over_the_frame_limit_is_a_clear_error(monkeypatch):
             env.step(env.action_space.sample())  # not fatal: the episode goes on
         finally:
             env.close()
+
+
+@pytest.mark.slow
+def test_the_largest_allowed_pharos_frame_is_a_clear_error_not_a_dropped_connection():
+    """4096 x 4096 (the largest screen the env allows) encodes to 66 bytes over the 64 MiB limit."""
+    from envs.remote.server import EnvServer
+
+    with EnvServer("pharos-accel-v0", {"screen_width": 4096, "screen_height": 4096}, port=0) as server:
+        host, port = server.address
+        env = RemoteEnv(f"{host}:{port}", render_mode="rgb_array", timeout=120)
+        try:
+            env.reset(seed=0)
+            with pytest.raises(ProtocolError, match=r"render: the reply of 67108930 bytes exceeds the client's limit"):
+                env.render()
+            env.step(0)  # still connected, the episode goes on
+        finally:
+            env.close()
