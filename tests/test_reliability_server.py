@@ -234,6 +234,22 @@ def test_bad_request_timeout_is_a_one_line_error(value, capsys):
     )
 
 
+@pytest.mark.parametrize(
+    ("env_config", "message"),
+    [
+        ('{"max_lap_time_s": ' + "9" * 5000 + "}", "--env-config: not valid JSON: an integer of more than 4300 digits"),
+        ("[" * 30000 + "]" * 30000, "--env-config: not valid JSON: nested too deeply"),
+        ('{"policy_frequency": 1e-300}', "cannot serve 'pharos-accel-v0': ValueError: config key 'policy_frequency' "
+         "must be >= 0.001 and <= 1000, got 1e-300"),
+    ],
+)  # fmt: skip
+def test_bad_env_configs_on_the_command_line_are_one_line(env_config, message, capsys):
+    from lab.cli import main
+
+    assert main(["serve-env", "pharos-accel-v0", "--env-config", env_config, "--port", "0"]) == 2
+    assert capsys.readouterr().err == f"icarus: error: {message}\n"
+
+
 # --------------------------------------------------------------------------- replies over the client's limit
 
 

@@ -96,6 +96,10 @@ def _parse_env_config(text: str | None) -> dict[str, Any]:
         raise UserError(
             f"--env-config: not valid JSON: {error.msg} (line {error.lineno} column {error.colno})"
         ) from None
+    except RecursionError:
+        raise UserError("--env-config: not valid JSON: nested too deeply") from None
+    except ValueError:  # Python's 4300-digit limit on integers (not a JSONDecodeError)
+        raise UserError("--env-config: not valid JSON: an integer of more than 4300 digits") from None
     if not isinstance(value, dict):
         raise UserError(f"--env-config: must be a JSON object, got {type(value).__name__}")
     return value
