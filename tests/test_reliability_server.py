@@ -234,6 +234,22 @@ def test_bad_request_timeout_is_a_one_line_error(value, capsys):
     )
 
 
+@pytest.mark.parametrize(
+    ("env_config", "message"),
+    [
+        ('{"max_lap_time_s": ' + "9" * 5000 + "}", "--env-config: not valid JSON: an integer of more than 4300 digits"),
+        ("[" * 30000 + "]" * 30000, "--env-config: not valid JSON: nested too deeply"),
+        ('{"policy_frequency": 1e-300}', "cannot serve 'pharos-accel-v0': ValueError: config key 'policy_frequency' "
+         "must be >= 0.001 and <= 1000, got 1e-300"),
+    ],
+)  # fmt: skip
+def test_bad_env_configs_on_the_command_line_are_one_line(env_config, message, capsys):
+    from lab.cli import main
+
+    assert main(["serve-env", "pharos-accel-v0", "--env-config", env_config, "--port", "0"]) == 2
+    assert capsys.readouterr().err == f"icarus: error: {message}\n"
+
+
 # --------------------------------------------------------------------------- replies over the client's limit
 
 
@@ -253,5 +269,22 @@ def test_a_reply_over_the_frame_limit_is_a_clear_error(monkeypatch):
                                r"bytes \(a smaller screen_width / screen_height gives smaller frames\)"):  # fmt: skip
                 env.render()
             env.step(env.action_space.sample())  # not fatal: the episode goes on
+        finally:
+            env.close()
+
+
+@pytest.mark.slow
+def test_the_largest_allowed_pharos_frame_is_a_clear_error_not_a_dropped_connection():
+    """4096 x 4096 (the largest screen the env allows) encodes to 66 bytes over the 64 MiB limit."""
+    from envs.remote.server import EnvServer
+
+    with EnvServer("pharos-accel-v0", {"screen_width": 4096, "screen_height": 4096}, port=0) as server:
+        host, port = server.address
+        env = RemoteEnv(f"{host}:{port}", render_mode="rgb_array", timeout=120)
+        try:
+            env.reset(seed=0)
+            with pytest.raises(ProtocolError, match=r"render: the reply of 67108930 bytes exceeds the client's limit"):
+                env.render()
+            env.step(0)  # still connected, the episode goes on
         finally:
             env.close()
