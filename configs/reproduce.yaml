@@ -14,5 +14,6 @@ settling:                         # lab/settling.py: the definition and why thes
   max_excursion_steps: 3
   max_overshoot_ftps: 20.0        # never above 85 ft/s afterwards (null: off)
   max_departure_ft: 1000.0        # never out of band for more than 1000 ft afterwards (null: off)
+  max_mean_offset_ftps: 2.5       # the stretch's mean speed within 2.5 ft/s of v* (null: off)
 plots_per_condition: 3
 workers: 2

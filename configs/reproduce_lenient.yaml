@@ -14,5 +14,6 @@ settling:                         # lab/settling.py: the definition and why thes
   max_excursion_steps: 3
   max_overshoot_ftps: null
   max_departure_ft: null
+  max_mean_offset_ftps: null
 plots_per_condition: 3
 workers: 2

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
@@ -72,18 +73,80 @@ def plot_run(run_dir: Path, out: Path | None = None, *, speed_limit_ftps: float 
     return save_figure(fig, out or RunFolder(run_dir).plot)
 
 
+def draw_climbs(
+    ax: Axes,
+    columns: Mapping[str, np.ndarray],
+    *,
+    decision_interval_s: float,
+    speed_limit_ftps: float | None,
+    horizon_s: float = 15.0,
+    reference_ftps2: float | None = 15.0,
+) -> None:
+    """Speed against time since the start of each lap (every lap starts from rest): the first lap
+    and the climb after each reset, one line each, beside the paper's ~15 ft/s^2 as a dashed slope."""
+    speed = np.asarray(columns["speed_ftps"], dtype=float)
+    lap = np.asarray(columns["lap"])
+    boundaries = np.flatnonzero(np.diff(lap)) + 1
+    starts, stops = np.r_[0, boundaries], np.r_[boundaries, len(speed)]
+    cmap = matplotlib.colormaps["viridis"]
+    steps = max(1, round(horizon_s / decision_interval_s))
+    for index, (start, stop) in enumerate(zip(starts, stops, strict=True)):
+        climb = speed[start : min(stop, start + steps)]
+        times = decision_interval_s * np.arange(len(climb) + 1)
+        label = "first lap" if index == 0 else f"after reset {index}"
+        color = "tab:orange" if index == 0 else cmap(0.15 + 0.7 * (index - 1) / max(1, len(starts) - 2))
+        ax.plot(times, np.r_[0.0, climb], linewidth=1.0, color=color, label=label)
+    if reference_ftps2 is not None:
+        ax.plot(
+            [0, horizon_s],
+            [0, reference_ftps2 * horizon_s],
+            color="black",
+            linestyle="--",
+            linewidth=0.8,
+            label=f"{reference_ftps2:g} ft/s² (paper)",
+        )
+    if speed_limit_ftps is not None:
+        ax.axhline(speed_limit_ftps, color="tab:red", linestyle="--", linewidth=0.8, label="speed limit")
+    ax.set_xlim(0, horizon_s)
+    ax.set_xlabel("time since the lap's start (s)")
+    ax.set_title("climb from rest, each lap", fontsize=9)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+
+
 def plot_runs_grid(
     panels: Sequence[tuple[str, Mapping[str, np.ndarray], float | None]],
     out: Path,
     *,
     speed_limit_ftps: float | None,
     suptitle: str | None = None,
+    speed_max_ftps: float | None = None,
+    decision_interval_s: float | None = None,
 ) -> Path:
-    """Several runs stacked, like the paper's Figures 4 and 5: (title, columns, settled_at_ft)."""
-    fig = Figure(figsize=(8, 2.2 * len(panels)))
-    axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
-    for ax, (title, columns, settled) in zip(axes, panels, strict=True):
-        draw_speed_vs_distance(ax, columns, speed_limit_ftps=speed_limit_ftps, title=title, settled_at_ft=settled)
+    """Several runs stacked, like the paper's Figures 4 and 5 (three runs each): (title, columns,
+    settled_at_ft). Every panel shares one y-scale, 0 to ``speed_max_ftps`` (pass the same value to
+    both figures to compare them; default the highest speed plotted). With ``decision_interval_s``
+    each run gets a second panel, its climbs from rest against time (:func:`draw_climbs`)."""
+    if speed_max_ftps is None:
+        speed_max_ftps = max(float(np.max(c["speed_ftps"], initial=0.0)) for _, c, _ in panels)
+    top = 1.05 * max(speed_max_ftps, speed_limit_ftps or 0.0, 1.0)
+    climbs = decision_interval_s is not None
+    fig = Figure(figsize=(12 if climbs else 8, 2.4 * len(panels) + 0.6))
+    axes = fig.subplots(
+        len(panels),
+        2 if climbs else 1,
+        squeeze=False,
+        sharey=True,
+        gridspec_kw={"width_ratios": [3, 1]} if climbs else None,
+    )
+    for row, (title, columns, settled) in zip(axes, panels, strict=True):
+        draw_speed_vs_distance(row[0], columns, speed_limit_ftps=speed_limit_ftps, title=title, settled_at_ft=settled)
+        row[0].set_ylim(0, top)
+        if climbs:
+            draw_climbs(row[1], columns, decision_interval_s=decision_interval_s, speed_limit_ftps=speed_limit_ftps)
+            row[1].set_ylim(0, top)
+    axes[0][0].legend(loc="lower right", fontsize=7, framealpha=0.9)
+    if climbs:
+        axes[0][1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, borderaxespad=0)
     if suptitle:
         fig.suptitle(suptitle)
     fig.tight_layout()

@@ -68,6 +68,7 @@ class SettlingSection(StrictModel):
     max_excursion_steps: int = Field(_CRITERION.max_excursion_steps, ge=0)
     max_overshoot_ftps: float | None = Field(_CRITERION.max_overshoot_ftps, ge=0, description="None: off")
     max_departure_ft: float | None = Field(_CRITERION.max_departure_ft, ge=0, description="None: off")
+    max_mean_offset_ftps: float | None = Field(_CRITERION.max_mean_offset_ftps, ge=0, description="None: off")
 
 
 class ReproduceConfig(StrictModel):
@@ -220,6 +221,8 @@ def analyse(
     summary["criterion"] = config.settling.model_dump()
     write_outputs(out, rows=rows, csv_name="settling.csv", summary=summary, table=markdown_table(summary))
     figures = []
+    shown = [cols for runs in trajectories.values() for _, cols, _ in runs[: config.plots_per_condition]]
+    top = max((float(np.max(c["speed_ftps"], initial=0.0)) for c in shown), default=limit)
     for index, (condition, runs) in enumerate(trajectories.items()):
         if not config.plots_per_condition:
             break
@@ -233,7 +236,14 @@ def analyse(
             for seed, cols, r in runs[: config.plots_per_condition]
         ]
         name = f"figure{4 + index}_{slug(condition)}.png"
-        plot_runs_grid(panels, out / name, speed_limit_ftps=limit, suptitle=f"Speed versus distance, {condition}")
+        plot_runs_grid(
+            panels,
+            out / name,
+            speed_limit_ftps=limit,
+            suptitle=f"Figure {4 + index}: speed versus distance, {condition} (one y-scale in both figures)",
+            speed_max_ftps=top,  # the same for every figure, so Figures 4 and 5 compare at a glance
+            decision_interval_s=interval,
+        )
         figures.append(name)
     summary["figures"] = figures
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
@@ -422,6 +432,9 @@ SENSITIVITY_GRID: tuple[tuple[str, dict[str, Any]], ...] = (
     ("max_departure_ft=2000", {"max_departure_ft": 2000.0}),
     ("max_departure_ft=null (off)", {"max_departure_ft": None}),
     ("both for-good checks off", {"max_overshoot_ftps": None, "max_departure_ft": None}),
+    ("max_mean_offset_ftps=1.25", {"max_mean_offset_ftps": 1.25}),
+    ("max_mean_offset_ftps=5", {"max_mean_offset_ftps": 5.0}),
+    ("max_mean_offset_ftps=null (off)", {"max_mean_offset_ftps": None}),
     ("lenient (first definition)", dataclasses.asdict(SettlingCriterion.lenient())),
     ("lenient, max_excursion_steps=0", {**dataclasses.asdict(SettlingCriterion.lenient()), "max_excursion_steps": 0}),
     ("lenient, max_excursion_steps=6", {**dataclasses.asdict(SettlingCriterion.lenient()), "max_excursion_steps": 6}),

@@ -24,7 +24,10 @@ definition here allows for both:
     (a lap that ends without ever reaching the band excuses nothing).
 
   The run must reach ``D + min_stretch_ft``; a streak cut short by the end of the run does not
-  count.
+  count. **About** the optimal speed: the stretch's mean speed (the climbs after resets left out)
+  is within ``max_mean_offset_ftps`` of ``v*`` (default 2.5 ft/s), so alternating 60 and 62.5 ft/s,
+  one step in band and one out (mean 61.25, ~5 ft/s under the limit), is not settled, nor is
+  steady cruising at 60 ft/s with a wider band.
 * **For good** (the paper: once at the limit "it oscillates about that speed"): a run that later
   leaves the band is not settled before it left. After ``D``, for the rest of the run,
 
@@ -35,7 +38,7 @@ definition here allows for both:
     covers more than ``max_departure_ft`` of road (default 1000 ft, the stretch: a run that drops
     to a steady 50 ft/s, or leaves the band at the end of the run for that long, was not settled).
 
-  ``None`` turns either check off; ``SettlingCriterion.lenient()`` (5 ft/s band, both off) is the
+  ``None`` turns any of these three checks off; ``SettlingCriterion.lenient()`` (5 ft/s band, all off) is the
   first definition, kept for comparison (``configs/reproduce_lenient.yaml``).
 
 ``D`` is the robot's cumulative distance over the run (the x axis of Figures 4 and 5). A run
@@ -64,6 +67,7 @@ class SettlingCriterion:
     max_excursion_steps: int = 3
     max_overshoot_ftps: float | None = 20.0
     max_departure_ft: float | None = 1000.0
+    max_mean_offset_ftps: float | None = 2.5
 
     def __post_init__(self) -> None:
         if not self.band_ftps > 0:
@@ -76,11 +80,13 @@ class SettlingCriterion:
             raise ValueError(f"max_overshoot_ftps must be >= 0 or None, got {self.max_overshoot_ftps}")
         if self.max_departure_ft is not None and not self.max_departure_ft >= 0:
             raise ValueError(f"max_departure_ft must be >= 0 or None, got {self.max_departure_ft}")
+        if self.max_mean_offset_ftps is not None and not self.max_mean_offset_ftps >= 0:
+            raise ValueError(f"max_mean_offset_ftps must be >= 0 or None, got {self.max_mean_offset_ftps}")
 
     @classmethod
     def lenient(cls) -> SettlingCriterion:
         """The first definition: a 5 ft/s band, a 1000 ft stretch, nothing asked of the rest of the run."""
-        return cls(band_ftps=5.0, max_overshoot_ftps=None, max_departure_ft=None)
+        return cls(band_ftps=5.0, max_overshoot_ftps=None, max_departure_ft=None, max_mean_offset_ftps=None)
 
 
 @dataclass(frozen=True)
@@ -145,12 +151,20 @@ def settling_point(
         violation[k] = run > criterion.max_excursion_steps
     violations_before = np.r_[0, np.cumsum(violation)]  # violations in steps [0, k) at index k
     earliest = _first_step_after_leaving(distance, speed, in_band | excused, target_ftps, criterion)
+    counted = ~excused  # the stretch's mean speed leaves the climbs after resets out
+    speed_sum = np.r_[0.0, np.cumsum(np.where(counted, speed, 0.0))]
+    count = np.r_[0, np.cumsum(counted)]
     for k in np.flatnonzero(in_band[earliest:]) + earliest:
         end = int(np.searchsorted(distance, distance[k] + criterion.min_stretch_ft))
         if end >= n:
             break
-        if violations_before[end + 1] == violations_before[k]:
-            return Settling(True, float(distance[k]), int(k))
+        if violations_before[end + 1] != violations_before[k]:
+            continue
+        if criterion.max_mean_offset_ftps is not None:
+            mean = (speed_sum[end + 1] - speed_sum[k]) / max(1, count[end + 1] - count[k])
+            if abs(mean - target_ftps) > criterion.max_mean_offset_ftps:
+                continue
+        return Settling(True, float(distance[k]), int(k))
     return Settling(False, None, None)
 
 

@@ -214,4 +214,25 @@ def test_new_knobs_reject_bad_values():
         SettlingCriterion(max_overshoot_ftps=-1)
     with pytest.raises(ValueError, match="max_departure_ft must be >= 0 or None"):
         SettlingCriterion(max_departure_ft=-5)
-    assert SettlingCriterion.lenient() == SettlingCriterion(5.0, 1000.0, 3, None, None)
+    assert SettlingCriterion.lenient() == SettlingCriterion(5.0, 1000.0, 3, None, None, None)
+    with pytest.raises(ValueError, match="max_mean_offset_ftps must be >= 0 or None"):
+        SettlingCriterion(max_mean_offset_ftps=-0.5)
+
+
+def test_alternating_just_under_the_band_is_not_settled_about_the_optimal_speed():
+    # Figure 4, seed 1: 60 and 62.5 ft/s in turn, one step in band and one out (allowed as an
+    # excursion), mean 61.25 ft/s, ~5 under the limit. Not settled; 62.5 and 65 in turn is.
+    climb = [10, 20, 30, 40, 50]
+    d, v, lap = lap_of(climb + [60, 62.5] * 60)
+    assert settling_point(d, v, lap, target_ftps=65, criterion=SettlingCriterion(max_mean_offset_ftps=None)).settled
+    assert not settling_point(d, v, lap, target_ftps=65).settled
+    d, v, lap = lap_of(climb + [60, 62.5] * 30 + [62.5, 65] * 40)
+    # It settles once the 1000 ft stretch (32 steps) is mostly 62.5/65: mean 62.6 at step 48.
+    result = settling_point(d, v, lap, target_ftps=65)
+    assert result.step_index == 48
+    stretch = v[48 : int(np.searchsorted(d, d[48] + 1000)) + 1]
+    assert abs(stretch.mean() - 65) <= 2.5 < abs(v[47 : int(np.searchsorted(d, d[47] + 1000)) + 1].mean() - 65)
+    # A wide band with the mean check still refuses steady cruising at 60 ft/s.
+    d, v, lap = lap_of(climb + [60] * 100)
+    wide = SettlingCriterion(band_ftps=5.0)
+    assert not settling_point(d, v, lap, target_ftps=65, criterion=wide).settled
