@@ -556,3 +556,79 @@ def sensitivity_table(document: dict[str, Any]) -> str:
         "of repetitions (normal approximation)."
     )
     return "\n".join(lines) + "\n"
+
+
+class AblationConfig(StrictModel):
+    """Rows of an ablation: each a set of ``overrides`` of the reproduction's base experiment."""
+
+    runs: int = Field(30, gt=0, description="runs per condition and row")
+    rows: dict[str, list[str]] = Field(..., min_length=1, description="row name -> --set overrides")
+
+
+def ablation(
+    config: ReproduceConfig,
+    base: dict[str, Any],
+    ablation_config: AblationConfig,
+    results_dir: Path,
+    *,
+    baseline: Path | None = None,
+    log: Log = default_log,
+) -> dict[str, Any]:
+    """Each row into ``results_dir/ablation-<row>``: trained if it holds no runs yet, otherwise
+    re-measured (the settling definition may have changed since). The table (the baseline row
+    from ``baseline``, a reproduction with at least as many runs, re-measured on its first seeds
+    into ``results_dir/reproduce-<runs>``) goes to ``results_dir/ablation-reacceleration``."""
+    results_dir = Path(results_dir)
+    rows: list[tuple[str, list[str], dict[str, Any]]] = []
+    plain = config.model_copy(update={"runs": ablation_config.runs, "plots_per_condition": 0})
+    if baseline is not None:  # its first seeds are the baseline reproduction, written to results/reproduce-<runs>
+        out = results_dir / f"reproduce-{ablation_config.runs}"
+        rows.append(("defaults", [], reproduce(plain, base, out, reanalyse=Path(baseline), log=log)))
+    for name, overrides in ablation_config.rows.items():
+        out = results_dir / f"ablation-{name}"
+        row = plain.model_copy(update={"overrides": [*config.overrides, *overrides]})
+        trained = (out / "runs").exists()
+        log(f"{name}: {'re-measuring' if trained else 'training'} ({' '.join(overrides)})")
+        rows.append((name, overrides, reproduce(row, base, out, reanalyse=out if trained else None, log=log)))
+    document = {
+        "runs_per_condition": ablation_config.runs,
+        "rows": [{"row": n, "overrides": o, "summary": s} for n, o, s in rows],
+    }
+    table_dir = results_dir / "ablation-reacceleration"
+    table_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(table_dir / "ablation.json", json.dumps(document, indent=2) + "\n")
+    atomic_write_text(table_dir / "table.md", ablation_table(document))
+    return document
+
+
+def ablation_table(document: dict[str, Any]) -> str:
+    """One line per row: the climbs after the first and later resets, the first lap's, time near
+    the limit after settling (each without / with bias) and the settling reduction."""
+
+    def pair(summary: dict[str, Any], key: str, scale: float = 1.0, fmt: str = "{:.1f}") -> str:
+        return " / ".join(fmt.format(scale * c["claims"][key]["mean"]) for c in summary["conditions"].values())
+
+    lines = [
+        f"| row ({document['runs_per_condition']} runs per condition) | climb after 1st reset (ft/s²) "
+        "| after later resets (ft/s²) | first lap (ft/s²) | near the limit after settling | settled "
+        "| settling distance (ft) | reduction [95% CI] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for row in document["rows"]:
+        s = row["summary"]
+        conditions = list(s["conditions"].values())
+        settled = " / ".join(f"{c['settled']}/{c['runs']}" for c in conditions)
+        distance = " / ".join((">= " if c["censored"] else "") + f"{c['mean_ft']:.0f}" for c in conditions)
+        r = next(iter(s["reductions"].values()))
+        lines.append(
+            f"| {row['row']} | {pair(s, 'climb_first_reset_ftps2')} | {pair(s, 'climb_later_resets_ftps2')} "
+            f"| {pair(s, 'climb_first_lap_ftps2')} | {pair(s, 'near_limit_share_after', 100, '{:.0f}%')} "
+            f"| {settled} | {distance} "
+            f"| {100 * r['reduction']:.1f}% [{100 * r['ci95'][0]:.1f}, {100 * r['ci95'][1]:.1f}] |"
+        )
+    lines.append("")
+    lines.append(
+        "Each cell: without / with bias, the mean over runs (a climb over the runs whose lap reaches 60 ft/s). "
+        "Paper: ~15 ft/s² after a reset, a 30% reduction."
+    )
+    return "\n".join(lines) + "\n"

@@ -225,3 +225,30 @@ def test_power_scales_the_interval_as_one_over_root_n():
     assert power(cell) == {"runs_for_ci_excluding_zero": 25, "runs_for_80pct_power": 52}
     cell["reductions"]["with bias"]["reduction"] = -0.1
     assert power(cell)["runs_for_ci_excluding_zero"] is None
+
+
+def test_ablation_trains_a_new_row_re_measures_a_trained_one_and_tabulates(tmp_path, capsys):
+    from lab.reproduction import AblationConfig, ablation, load_reproduce_config, reproduce
+
+    config_file = tmp_path / "reproduce.yaml"
+    config_file.write_text(
+        f"experiment: {ROOT / 'configs' / 'accel.yaml'}\nruns: 2\nworkers: 2\nplots_per_condition: 0\n"
+        "overrides: [budget.laps=2]\n"
+    )
+    config, base = load_reproduce_config(config_file)
+    baseline = tmp_path / "reproduce-base"
+    reproduce(config, base, baseline)
+    rows = AblationConfig(runs=2, rows={"epsilon-0.2": ["agent.epsilon=0.2"]})
+    first = ablation(config, base, rows, tmp_path, baseline=baseline)
+    trained = tmp_path / "ablation-epsilon-0.2"
+    assert (trained / "runs").exists()
+    run_config = (trained / "runs" / "with_bias" / "seed_1" / "config.yaml").read_text()
+    assert "epsilon: 0.2" in run_config and "laps: 2" in run_config  # the row's and the shared overrides
+    # A second call trains nothing (the runs are there) and gives the same table.
+    table = (tmp_path / "ablation-reacceleration" / "table.md").read_text()
+    second = ablation(config, base, rows, tmp_path, baseline=baseline)
+    assert (tmp_path / "ablation-reacceleration" / "table.md").read_text() == table
+    assert [r["row"] for r in second["rows"]] == ["defaults", "epsilon-0.2"]
+    assert first["rows"][1]["summary"]["reductions"] == second["rows"][1]["summary"]["reductions"]
+    assert table.splitlines()[2].startswith("| defaults | ") and "| epsilon-0.2 | " in table
+    assert (tmp_path / "reproduce-2" / "table.md").exists()  # the baseline's first seeds

@@ -12,6 +12,7 @@ examples:
   icarus reproduce --runs 30 --reanalyse results/reproduce-30 --out results/stretch-3500 \
       --set settling.min_stretch_ft=3500
   icarus reproduce --reanalyse results/reproduce-100 --sensitivity --out results/reproduce-100-sensitivity
+  icarus reproduce --ablation configs/ablations/reacceleration.yaml   # results/ablation-*
 """
 
 DEFAULT_CONFIG = Path("configs/reproduce.yaml")
@@ -59,6 +60,14 @@ def add_parser(subparsers) -> None:
         help="with --reanalyse DIR (100 runs per condition): re-measure its first 12, 30 and 100 runs under "
         "every knob of the settling definition and write sensitivity.md and sensitivity.json to --out",
     )
+    parser.add_argument(
+        "--ablation",
+        type=Path,
+        metavar="FILE",
+        help="an ablation file (rows of overrides, configs/ablations/): train each row into "
+        "results/ablation-<row> (re-measure it if it already holds runs) and write "
+        "results/ablation-reacceleration/table.md, the baseline row from --reanalyse (default results/reproduce-100)",
+    )
     parser.set_defaults(func=run)
 
 
@@ -73,6 +82,15 @@ def run(args: argparse.Namespace) -> int:
     config, base = load_reproduce_config(args.config, args.overrides)
     updates = {k: v for k, v in {"runs": args.runs, "workers": args.workers}.items() if v is not None}
     config = config.model_copy(update=updates)
+    if args.ablation is not None:
+        from icarus.errors import validate_model
+        from lab.reproduction import AblationConfig, ablation
+        from lab.yaml_io import load_yaml_file
+
+        rows = validate_model(AblationConfig, load_yaml_file(args.ablation), source=str(args.ablation))
+        ablation(config, base, rows, Path("results"), baseline=args.reanalyse or Path("results/reproduce-100"))
+        print((Path("results") / "ablation-reacceleration" / "table.md").read_text(), end="")
+        return 0
     if args.sensitivity:
         if args.reanalyse is None:
             raise UserError("--sensitivity re-measures a finished reproduction: give --reanalyse DIR")
