@@ -1,0 +1,33 @@
+# The best of 4 trials (4 complete) of the Optuna study 'dqn_accel'
+# (tune file configs/tune_dqn_accel.yaml): trial 1, objective 56.869 s (lab/tuning.py).
+# Searched: agent.learning_rate, agent.gamma, agent.exploration_fraction, agent.exploration_final_eps, agent.target_update_interval, agent.learning_starts, agent.batch_size, agent.train_freq.
+#   icarus train results/tune_dqn_accel/best.yaml
+name: dqn_accel_tuned
+env:
+  id: pharos-accel-v0
+  config: {}
+  kwargs: {}
+agent:
+  algorithm: dqn
+  learning_rate: 0.0006042851578845063
+  buffer_size: 15000
+  learning_starts: 106
+  batch_size: 128
+  tau: 1.0
+  gamma: 0.9562364115482993
+  train_freq: 1
+  gradient_steps: 1
+  n_steps: 1
+  target_update_interval: 68
+  exploration_fraction: 0.4665184872316975
+  exploration_initial_eps: 1.0
+  exploration_final_eps: 0.011777037507521716
+  max_grad_norm: 10.0
+  policy_kwargs:
+    net_arch: [256, 256]
+    activation_fn: relu
+  torch_num_threads: 1
+budget: {timesteps: 20000, laps: null}
+seed: 0
+evaluation: {interval: 500, episodes: 1}
+output: {folder: 'runs/{name}-{seed}', checkpoint_interval: 0, plot: false}
