@@ -136,6 +136,16 @@ def _evaluations(run_dir: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return data["timesteps"].astype(float), data["lap_times"].astype(float), data["mean_speeds"].astype(float)
 
 
+def _curve(
+    steps: np.ndarray, laps: np.ndarray, speeds: np.ndarray, lap_time_limit: float | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A run's learning curve: (timesteps, mean lap time with unfinished laps at the limit, mean
+    speed, whether a lap of that evaluation did not finish)."""
+    unfinished = np.isnan(laps).any(axis=1)
+    shown = np.where(np.isnan(laps), lap_time_limit, laps) if lap_time_limit is not None else laps
+    return steps, shown.mean(axis=1), np.nanmean(speeds, axis=1), unfinished
+
+
 def _good_rounds(laps: np.ndarray, reference: np.ndarray, tolerance: float) -> np.ndarray:
     """Per evaluation round: every lap good against the reference's time on the same lap (its
     unfinished laps, NaN, are no yardstick and left out; an unfinished lap of the run is never good)."""
@@ -162,9 +172,7 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
     curves: dict[str, list[tuple[np.ndarray, ...]]] = {m: [] for m in config.methods}
     for r in results:
         steps, laps, speeds = _evaluations(r.run_dir)
-        shown_laps = np.where(np.isnan(laps), lap_limit, laps) if lap_limit is not None else laps
-        unfinished = np.isnan(laps).any(axis=1)
-        curves[r.group].append((steps, shown_laps.mean(axis=1), np.nanmean(speeds, axis=1), unfinished))
+        curves[r.group].append(_curve(steps, laps, speeds, lap_limit))
         good = _good_rounds(laps, reference_rounds[r.seed], config.tolerance) if r.seed in reference_runs else None
         reached = np.nonzero(good)[0] if good is not None else []
         final = r.final

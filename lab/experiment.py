@@ -309,7 +309,7 @@ def _check_agent_builds(algorithm: Algorithm, config: ExperimentConfig, env: gym
                 raise ConfigError(error.detail, key=error.key, source=source) from None
             raise
         text = str(error) if not isinstance(error, KeyError) else f"unknown name {short_repr(error.args[0])}"
-        key = "agent.discretizer" if text.startswith(("discretizer", "a Q-table")) else "agent"
+        key = "agent.discretizer" if text.startswith(("discretizer", "a Q-table", "a Box observation")) else "agent"
         raise ConfigError(text, key=key, source=source) from None
     except MemoryError:
         raise ConfigError(

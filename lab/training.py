@@ -148,19 +148,21 @@ def resume(
         budget = config.budget
         if (steps >= budget.timesteps) if budget.timesteps is not None else (laps >= budget.laps):
             return TrainResult(run.path, final, steps, laps, 0.0, complete=True)
+    if keys:
+        # The new budget is the run's from now on; the previous config is kept aside. Written before
+        # anything is moved, so that a failed write (a full disk) leaves the run as it was.
+        previous = run.config.read_text(encoding="utf-8")
+        atomic_write_text(
+            run.discarded / f"config-before-extension-{len(list(run.discarded.glob('config-*')))}.yaml", previous
+        )
+        atomic_write_text(run.config, config.to_yaml())
+    if final.exists():
         # Extending a finished run: its final model is the checkpoint of its last step from now on.
         checkpoint = run.checkpoint(steps, suffix)
         checkpoint.parent.mkdir(parents=True, exist_ok=True)
         target = run.discarded / f"model-final-at-step-{steps}{suffix}" if checkpoint.exists() else checkpoint
         target.parent.mkdir(parents=True, exist_ok=True)
         os.replace(final, target)
-    if keys:
-        # The new budget is the run's from now on; the previous config is kept aside.
-        previous = run.config.read_text(encoding="utf-8")
-        atomic_write_text(
-            run.discarded / f"config-before-extension-{len(list(run.discarded.glob('config-*')))}.yaml", previous
-        )
-        atomic_write_text(run.config, config.to_yaml())
     found = run.latest_checkpoint(suffix)
     state = run.truncate_to_step(found[0] if found else 0)
     return _run(config, run, start=(found, state), progress=progress, extra_callbacks=None, stream=stream)

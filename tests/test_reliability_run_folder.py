@@ -83,7 +83,9 @@ FULL_DISK_CASES = [
     ("evaluate --video", lambda run: ["evaluate", str(run), "--episodes", "1", "--video", str(run / "video")],
      "video/episode_0.gif"),
     ("plot", lambda run: ["plot", str(run)], "speed_vs_distance.png"),
-    ("train --resume", lambda run: ["train", "--resume", str(run), "--no-progress"], None),
+    # a finished run is complete (nothing to write): extending it is what writes
+    ("train --resume", lambda run: ["train", "--resume", str(run), "--set", "budget.timesteps=600", "--no-progress"],
+     None),
 ]  # fmt: skip
 
 

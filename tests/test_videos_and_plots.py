@@ -160,7 +160,7 @@ def test_learning_curves_mark_unfinished_evaluation_laps_and_draw_the_speed_limi
 
 
 def test_a_comparison_curve_knows_which_evaluations_had_an_unfinished_lap(tmp_path):
-    from lab.comparison import _curve
+    from lab.comparison import _curve, _evaluations
 
     nan = np.nan
     np.savez(
@@ -171,7 +171,7 @@ def test_a_comparison_curve_knows_which_evaluations_had_an_unfinished_lap(tmp_pa
         lap_times=np.array([[nan, 80.0], [70.0, 70.0]]),
         mean_speeds=np.array([[5.0, 40.0], [50.0, 50.0]]),
     )
-    _steps, laps, _speeds, unfinished = _curve(str(tmp_path), 300.0)
+    _steps, laps, _speeds, unfinished = _curve(*_evaluations(str(tmp_path)), 300.0)
     assert unfinished.tolist() == [True, False]
     assert laps.tolist() == [190.0, 70.0]
 
