@@ -166,6 +166,24 @@ class RunFolder:
             raise
         return path
 
+    def temporaries(self) -> list[Path]:
+        """Half-written files a kill left behind: the temporaries of atomic writes (``.NAME.*.tmp``)
+        and of :meth:`save_agent` (``.NAME.partial.SUFFIX``), in the folder and its checkpoints."""
+        found = []
+        for folder in (self.path, self.checkpoints):
+            if folder.is_dir():
+                found += [
+                    p
+                    for p in folder.iterdir()
+                    if p.is_file() and p.name.startswith(".") and (p.name.endswith(".tmp") or ".partial." in p.name)
+                ]
+        return sorted(found)
+
+    def remove_temporaries(self) -> None:
+        """Delete :meth:`temporaries` (a resume does: they are incomplete by construction)."""
+        for path in self.temporaries():
+            path.unlink(missing_ok=True)
+
     def truncate_to_step(self, step: int) -> TrajectoryState:
         """Cut the logs back to real step ``step`` (a checkpoint) for a resume; the state there.
 
@@ -174,6 +192,7 @@ class RunFolder:
         lap, however many resumes there were, never leaves an episode behind. Everything cut,
         including a line half-written by a kill, goes to ``discarded/``.
         """
+        self.remove_temporaries()
         columns, kept = self._cut(
             self.trajectory, 1, lambda fields: int(fields[0]) <= step, f"trajectory-after-step-{step}.csv"
         )

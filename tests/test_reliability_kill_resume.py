@@ -68,7 +68,7 @@ def _kill_at_random(process: multiprocessing.Process, run: Path, rng: np.random.
     """SIGKILL ``process`` at a moment drawn from ``rng``: once the trajectory reaches a random
     row count, or right after the next checkpoint file appears. Returns what it waited for."""
     after_checkpoint = rng.random() < 0.4
-    target = int(rng.integers(_rows(run) + 1, BUDGET))
+    target = int(rng.integers(min(_rows(run) + 1, BUDGET - 1), BUDGET))
     seen = _checkpoints(run)
     deadline = time.monotonic() + 120
     while process.is_alive() and time.monotonic() < deadline:

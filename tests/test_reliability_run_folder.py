@@ -159,3 +159,30 @@ def test_a_read_only_run_folder_is_one_line_naming_the_file(trained, icarus, lab
     assert result.stderr.startswith(f"icarus: error: cannot write {run}/") and result.stderr.count("\n") == 1
     assert result.stderr.endswith(": Permission denied\n"), result.stderr
     assert snapshot(run) == before and leftovers(run) == []
+
+
+def test_a_resume_removes_the_half_written_files_a_kill_left(tmp_path):
+    from lab.run_folder import RunFolder
+
+    run = RunFolder(tmp_path / "run")
+    run.create("name: x\n")
+    run.checkpoints.mkdir()
+    (run.path / "trajectory.csv").write_text("step,lap,cumulative_distance_ft,terminated,truncated\n")
+    stale = [run.path / ".model.partial.npz", run.path / "..model.partial.npz.k2j3.tmp",
+             run.checkpoints / ".model_300_steps.npz.a8f.tmp", run.path / ".trajectory.csv.x1.tmp"]  # fmt: skip
+    for path in stale:
+        path.write_bytes(b"half")
+    kept = [run.config, run.path / "trajectory.csv", run.path / ".hidden-notes"]
+    kept[-1].write_text("mine")
+    assert run.temporaries() == sorted(stale)
+    run.truncate_to_step(0)
+    assert not any(p.exists() for p in stale) and all(p.exists() for p in kept)
+
+
+def test_atomic_writes_get_an_ordinary_file_mode(tmp_path):
+    from icarus.atomic import atomic_write_text
+
+    mask = os.umask(0o022)
+    os.umask(mask)
+    atomic_write_text(tmp_path / "f.txt", "x")
+    assert (tmp_path / "f.txt").stat().st_mode & 0o777 == 0o666 & ~mask  # not mkstemp's 0600
