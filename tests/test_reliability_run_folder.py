@@ -186,3 +186,29 @@ def test_atomic_writes_get_an_ordinary_file_mode(tmp_path):
     os.umask(mask)
     atomic_write_text(tmp_path / "f.txt", "x")
     assert (tmp_path / "f.txt").stat().st_mode & 0o777 == 0o666 & ~mask  # not mkstemp's 0600
+
+
+@pytest.mark.parametrize(("label", "arguments", "name"), FULL_DISK_CASES, ids=[c[0] for c in FULL_DISK_CASES])
+def test_a_refused_write_is_one_line_naming_the_file_also_as_root(trained, icarus, monkeypatch, label, arguments, name):
+    """What a read-only folder does to a non-root user, done to every user: creating a file in the
+    folder fails with EACCES (the chmod test above is skipped as root, whom modes do not stop)."""
+    import errno
+    import tempfile as tempfile_module
+
+    _, run = trained
+    before = snapshot(run)
+
+    def refuse(*args, dir=None, **kwargs):
+        if dir is not None and Path(dir).resolve().is_relative_to(run.resolve()):
+            raise PermissionError(errno.EACCES, "Permission denied", str(Path(dir) / "tmpfile"))
+        return original(*args, dir=dir, **kwargs)
+
+    original = tempfile_module.mkstemp
+    monkeypatch.setattr(tempfile_module, "mkstemp", refuse)
+    result = icarus(*arguments(run))
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith(f"icarus: error: cannot write {run}/") and result.stderr.count("\n") == 1
+    assert result.stderr.endswith(": Permission denied\n"), result.stderr
+    if name is not None:
+        assert_one_line(result, run / name, "Permission denied")
+    assert snapshot(run) == before and leftovers(run) == []
