@@ -161,3 +161,56 @@ def test_a_read_only_run_folder_is_one_line_naming_the_file(trained, icarus, lab
     assert result.stderr.startswith(f"icarus: error: cannot write {run}/") and result.stderr.count("\n") == 1
     assert result.stderr.endswith(": Permission denied\n"), result.stderr
     assert snapshot(run) == before and leftovers(run) == []
+
+
+def test_a_resume_removes_the_half_written_files_a_kill_left(tmp_path):
+    from lab.run_folder import RunFolder
+
+    run = RunFolder(tmp_path / "run")
+    run.create("name: x\n")
+    run.checkpoints.mkdir()
+    (run.path / "trajectory.csv").write_text("step,lap,cumulative_distance_ft,terminated,truncated\n")
+    stale = [run.path / ".model.partial.npz", run.path / "..model.partial.npz.k2j3.tmp",
+             run.checkpoints / ".model_300_steps.npz.a8f.tmp", run.path / ".trajectory.csv.x1.tmp"]  # fmt: skip
+    for path in stale:
+        path.write_bytes(b"half")
+    kept = [run.config, run.path / "trajectory.csv", run.path / ".hidden-notes"]
+    kept[-1].write_text("mine")
+    assert run.temporaries() == sorted(stale)
+    run.truncate_to_step(0)
+    assert not any(p.exists() for p in stale) and all(p.exists() for p in kept)
+
+
+def test_atomic_writes_get_an_ordinary_file_mode(tmp_path):
+    from icarus.atomic import atomic_write_text
+
+    mask = os.umask(0o022)
+    os.umask(mask)
+    atomic_write_text(tmp_path / "f.txt", "x")
+    assert (tmp_path / "f.txt").stat().st_mode & 0o777 == 0o666 & ~mask  # not mkstemp's 0600
+
+
+@pytest.mark.parametrize(("label", "arguments", "name"), FULL_DISK_CASES, ids=[c[0] for c in FULL_DISK_CASES])
+def test_a_refused_write_is_one_line_naming_the_file_also_as_root(trained, icarus, monkeypatch, label, arguments, name):
+    """What a read-only folder does to a non-root user, done to every user: creating a file in the
+    folder fails with EACCES (the chmod test above is skipped as root, whom modes do not stop)."""
+    import errno
+    import tempfile as tempfile_module
+
+    _, run = trained
+    before = snapshot(run)
+
+    def refuse(*args, dir=None, **kwargs):
+        if dir is not None and Path(dir).resolve().is_relative_to(run.resolve()):
+            raise PermissionError(errno.EACCES, "Permission denied", str(Path(dir) / "tmpfile"))
+        return original(*args, dir=dir, **kwargs)
+
+    original = tempfile_module.mkstemp
+    monkeypatch.setattr(tempfile_module, "mkstemp", refuse)
+    result = icarus(*arguments(run))
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith(f"icarus: error: cannot write {run}/") and result.stderr.count("\n") == 1
+    assert result.stderr.endswith(": Permission denied\n"), result.stderr
+    if name is not None:
+        assert_one_line(result, run / name, "Permission denied")
+    assert snapshot(run) == before and leftovers(run) == []
