@@ -70,8 +70,8 @@ def test_budget_needs_exactly_one_kind(tmp_path):
 
 def test_unknown_algorithm_and_env_typo_fail_at_load(tmp_path):
     path = write(tmp_path, MINIMAL)
-    assert error_of(path, ["agent.algorithm=ppo"]).startswith(
-        f"{path}: agent.algorithm: unknown algorithm 'ppo'; allowed: "
+    assert error_of(path, ["agent.algorithm=a2c"]).startswith(
+        f"{path}: agent.algorithm: unknown algorithm 'a2c'; allowed: "
     )
     message = error_of(path, ["env.config.speed_limt_ftps=50"])
     assert message.startswith(f"{path}: env.config: ") and "speed_limt_ftps" in message
@@ -116,7 +116,11 @@ def test_console_script_exit_status_and_no_traceback(tmp_path):
 
 @pytest.mark.parametrize(
     "name",
-    sorted(p.name for p in (ROOT / "configs").glob("*.yaml") if "compare" not in p.name and "reproduce" not in p.name),
+    sorted(
+        p.name
+        for p in (ROOT / "configs").glob("*.yaml")
+        if "compare" not in p.name and "reproduce" not in p.name and not p.name.startswith("tune_")  # test_tuning.py
+    ),
 )
 def test_shipped_experiment_files_are_valid(name):
     config = load_experiment_config(ROOT / "configs" / name)

@@ -11,7 +11,7 @@ import pytest
 from lab.cli import main
 from lab.evaluation import EpisodeSummary
 from lab.experiment import load_experiment_config
-from lab.tuning import PruningCallback, TuneSection, lap_score
+from lab.tuning import PruningCallback, TuneSection, lap_score, load_tune_spec
 
 pytest.importorskip("optuna")
 
@@ -107,3 +107,13 @@ def test_tune_file_errors_are_one_line_and_make_no_folder(tmp_path, capsys, edit
     err = capsys.readouterr().err
     assert err.startswith("icarus: error: ") and err.count("\n") == 1 and message in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("name", ["tune_icarus_accel.yaml", "tune_dqn_accel.yaml"])
+def test_shipped_tune_files_and_their_tuned_experiments_are_valid(name):
+    spec = load_tune_spec(ROOT / "configs" / name)
+    assert spec.budget_steps == 20000 and spec.tune.trials == 8  # the same protocol for both methods
+    tuned = load_experiment_config(ROOT / "configs" / "tuned" / name.removeprefix("tune_"))
+    assert tuned.name == f"{spec.study_name}_tuned"
+    for key in spec.search:  # every searched key holds the best trial's value
+        assert key.split(".")[1] in tuned.agent
