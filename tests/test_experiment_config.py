@@ -119,20 +119,12 @@ def test_console_script_exit_status_and_no_traceback(tmp_path):
     sorted(
         p.name
         for p in (ROOT / "configs").glob("*.yaml")
-        if not any(kind in p.name for kind in ("compare", "reproduce", "tune_"))
+        if "compare" not in p.name and "reproduce" not in p.name and not p.name.startswith("tune_")  # test_tuning.py
     ),
 )
 def test_shipped_experiment_files_are_valid(name):
     config = load_experiment_config(ROOT / "configs" / name)
     assert config.name
-
-
-@pytest.mark.parametrize("name", sorted(p.name for p in (ROOT / "configs").glob("tune_*.yaml")))
-def test_shipped_tune_files_are_valid(name):
-    from lab.tuning import load_tune_spec
-
-    spec = load_tune_spec(ROOT / "configs" / name)
-    assert spec.study_name and spec.search
 
 
 def test_dqn_refuses_a_lap_budget(tmp_path):
