@@ -167,6 +167,13 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
             else []
         )
         gap = generalisation_gap(final, r.training) if r.training else {}
+        reference_run = reference_runs.get(r.seed)
+        reference_gap = (
+            generalisation_gap(reference_run.final, reference_run.training)
+            if reference_run is not None and reference_run.training
+            else {}
+        )
+        own, ref = gap.get("mean_lap_time_s"), reference_gap.get("mean_lap_time_s")
         rows.append(
             {
                 "method": r.group,
@@ -186,6 +193,9 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
                 "filtered_per_lap": final.get("filtered_per_lap"),
                 "training_lap_time_s": r.training["mean_lap_time_s"] if r.training else None,
                 **{f"gap_{key}": value for key, value in gap.items()},
+                # the training and held-out laps are different laps: the reference's own gap on the
+                # very same laps (it does not learn) is the sampling part, taken off here
+                "gap_vs_reference_lap_time_s": None if own is None or ref is None else own - ref,
                 "wall_time_s": r.wall_time_s,
                 "steps_per_s": r.steps_per_s,
             }
@@ -300,14 +310,19 @@ def markdown_table(summary: dict[str, Any]) -> str:
             "Generalisation gap: held-out laps minus as many of the run's own training laps, replayed "
             "(positive lap time: slower on laps never trained on).",
             "",
-            "| method | held-out lap time (s) | training lap time (s) | lap time gap (s) | mean speed gap (ft/s) "
+            f"`lap time gap less {summary['reference']}'s`: the same gap minus the reference's own on the very "
+            "same laps (it does not learn, so its gap is how different the two sets of laps are).",
+            "",
+            "| method | held-out lap time (s) | training lap time (s) | lap time gap (s) "
+            f"| lap time gap less {summary['reference']}'s (s) | mean speed gap (ft/s) "
             "| collisions / lap gap | filtered / lap gap | laps completed gap |",
-            "|---|---|---|---|---|---|---|---|",
+            "|---|---|---|---|---|---|---|---|---|",
         ]
         for method, e in summary["methods"].items():
             lines.append(
                 f"| {method} | {_fmt(e['final_lap_time_s'], 2)} | {_fmt(e.get('training_lap_time_s'), 2)} "
-                f"| {_fmt(e.get('gap_mean_lap_time_s'), 2)} | {_fmt(e.get('gap_mean_speed_ftps'), 2)} "
+                f"| {_fmt(e.get('gap_mean_lap_time_s'), 2)} | {_fmt(e.get('gap_vs_reference_lap_time_s'), 2)} "
+                f"| {_fmt(e.get('gap_mean_speed_ftps'), 2)} "
                 f"| {_fmt(e.get('gap_collisions_per_lap'), 2)} | {_fmt(e.get('gap_filtered_per_lap'), 2)} "
                 f"| {_fmt(e.get('gap_laps_completed_share'), 0, 100)}% |"
             )
