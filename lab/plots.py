@@ -126,6 +126,25 @@ def plot_runs_grid(
     settled_at_ft). Every panel shares one y-scale, 0 to ``speed_max_ftps`` (pass the same value to
     both figures to compare them; default the highest speed plotted). With ``decision_interval_s``
     each run gets a second panel, its climbs from rest against time (:func:`draw_climbs`)."""
+    fig = runs_grid_figure(
+        panels,
+        speed_limit_ftps=speed_limit_ftps,
+        suptitle=suptitle,
+        speed_max_ftps=speed_max_ftps,
+        decision_interval_s=decision_interval_s,
+    )
+    return save_figure(fig, out)
+
+
+def runs_grid_figure(
+    panels: Sequence[tuple[str, Mapping[str, np.ndarray], float | None]],
+    *,
+    speed_limit_ftps: float | None,
+    suptitle: str | None = None,
+    speed_max_ftps: float | None = None,
+    decision_interval_s: float | None = None,
+) -> Figure:
+    """The figure :func:`plot_runs_grid` saves."""
     if speed_max_ftps is None:
         speed_max_ftps = max(float(np.max(c["speed_ftps"], initial=0.0)) for _, c, _ in panels)
     top = 1.05 * max(speed_max_ftps, speed_limit_ftps or 0.0, 1.0)
@@ -150,7 +169,7 @@ def plot_runs_grid(
     if suptitle:
         fig.suptitle(suptitle)
     fig.tight_layout()
-    return save_figure(fig, out)
+    return fig
 
 
 def speed_limit_of_run(run_dir: Path) -> float | None:

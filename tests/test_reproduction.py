@@ -252,3 +252,29 @@ def test_ablation_trains_a_new_row_re_measures_a_trained_one_and_tabulates(tmp_p
     assert first["rows"][1]["summary"]["reductions"] == second["rows"][1]["summary"]["reductions"]
     assert table.splitlines()[2].startswith("| defaults | ") and "| epsilon-0.2 | " in table
     assert (tmp_path / "reproduce-2" / "table.md").exists()  # the baseline's first seeds
+
+
+def test_figures_share_one_y_scale_and_draw_each_lap_climb():
+    import numpy as np
+
+    from lab.plots import runs_grid_figure
+
+    def run(speeds_per_lap):
+        speed = np.concatenate([np.asarray(v, dtype=float) for v in speeds_per_lap])
+        lap = np.concatenate([np.full(len(v), i) for i, v in enumerate(speeds_per_lap)])
+        return {"speed_ftps": speed, "lap": lap, "cumulative_distance_ft": np.cumsum(0.5 * speed)}
+
+    slow = run([[10, 20, 30, 40, 50, 60, 65], [20, 40, 60, 65], [10, 30, 60, 65]])
+    fast = run([[10, 30, 60, 90, 65]])
+    fig = runs_grid_figure(
+        [("a", slow, 100.0), ("b", fast, None)], speed_limit_ftps=66, speed_max_ftps=110, decision_interval_s=0.5
+    )
+    axes = fig.axes
+    assert len(axes) == 4  # two runs, each a distance panel and a climb panel
+    assert {ax.get_ylim() for ax in axes} == {(0.0, 1.05 * 110)}
+    labels = [line.get_label() for line in axes[1].get_lines()]
+    assert labels == ["first lap", "after reset 1", "after reset 2", "15 ft/s² (paper)", "speed limit"]
+    # The climb of lap 1 starts from rest at t = 0 and takes one decision interval a step.
+    xs, ys = axes[1].get_lines()[1].get_data()
+    assert list(xs[:3]) == [0.0, 0.5, 1.0] and list(ys[:3]) == [0.0, 20.0, 40.0]
+    assert axes[0].get_legend() is not None and axes[1].get_legend() is not None
