@@ -581,6 +581,8 @@ def ablation(
     results_dir = Path(results_dir)
     rows: list[tuple[str, list[str], dict[str, Any]]] = []
     plain = config.model_copy(update={"runs": ablation_config.runs, "plots_per_condition": 0})
+    for overrides in ablation_config.rows.values():  # every row's experiments valid before anything is written
+        condition_experiments(plain.model_copy(update={"overrides": [*config.overrides, *overrides]}), base)
     if baseline is not None:  # its first seeds are the baseline reproduction, written to results/reproduce-<runs>
         out = results_dir / f"reproduce-{ablation_config.runs}"
         rows.append(("defaults", [], reproduce(plain, base, out, reanalyse=Path(baseline), log=log)))

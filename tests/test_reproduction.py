@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from icarus.errors import ConfigError
 from lab.cli import main
 from lab.reproduction import ReproduceConfig, markdown_table, summarise
 
@@ -252,6 +253,11 @@ def test_ablation_trains_a_new_row_re_measures_a_trained_one_and_tabulates(tmp_p
     assert first["rows"][1]["summary"]["reductions"] == second["rows"][1]["summary"]["reductions"]
     assert table.splitlines()[2].startswith("| defaults | ") and "| epsilon-0.2 | " in table
     assert (tmp_path / "reproduce-2" / "table.md").exists()  # the baseline's first seeds
+    # A row with a bad key is refused before anything is trained or written.
+    bad = AblationConfig(runs=2, rows={"typo": ["agent.epsilonn=0.2"]})
+    with pytest.raises(ConfigError, match="agent.epsilonn: unknown key"):
+        ablation(config, base, bad, tmp_path / "bad", baseline=baseline)
+    assert not (tmp_path / "bad").exists()
 
 
 def test_figures_share_one_y_scale_and_draw_each_lap_climb():
