@@ -9,7 +9,7 @@ env:
   id: pharos-multilane-v1
   config: {}
 budget_timesteps: 10000           # v0's stacks reached good driving within ~4,100 [3,100, 5,200] steps
-seeds: 3                          # 10 planned; 3 fit the shared machine's time on the day (README)
+seeds: 6                          # 10 planned; 6 fitted the shared machine on the day, run as seeds 0-2 and 3-5 (README)
 first_seed: 0
 evaluation_interval: 1000         # 3 evaluation laps every 1,000 steps: the learning curves
 evaluation_episodes: 3            # a round is good when each of its 3 laps is good
