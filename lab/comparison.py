@@ -127,7 +127,14 @@ def compare(
 def reanalyse(config: CompareConfig, source: Path, out: Path) -> dict[str, Any]:
     """Re-measure a finished comparison in ``source`` (its sweep.json and each run's
     evaluations.npz; nothing is trained) and write the analysis to ``out``."""
-    return analyse(config, read_results(source), Path(out))
+    results = read_results(source)
+    missing = [r.run_dir for r in results if not RunFolder(r.run_dir).evaluations.exists()]
+    if missing:
+        raise UserError(
+            f"cannot re-analyse {source}: {len(missing)} of its runs have no evaluations.npz (first: "
+            f"{missing[0]}, relative to the working directory; results/ commits no run folders: re-run the comparison)"
+        )
+    return analyse(config, results, Path(out))
 
 
 def _evaluations(run_dir: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -302,13 +309,19 @@ def _dqn_icarus_ratio(table: dict[str, Any]) -> dict[str, Any] | None:
     return ratios or None
 
 
-def _fmt(stat: dict[str, Any] | None, digits: int = 1, scale: float = 1.0) -> str:
+def _fmt(stat: dict[str, Any] | None, digits: int = 1, scale: float = 1.0, *, missing: str = "n/a") -> str:
+    """``mean [lo, hi]``; ``missing`` where there is no figure (steps to good driving: "never"; a
+    measure an older sweep did not record: "n/a")."""
     if stat is None:
-        return "never"
+        return missing
     m, (lo, hi) = stat["mean"] * scale, stat["ci95"]
     if np.isnan(lo):
         return f"{m:.{digits}f}"
     return f"{m:.{digits}f} [{lo * scale:.{digits}f}, {hi * scale:.{digits}f}]"
+
+
+def _pct(stat: dict[str, Any] | None, digits: int) -> str:
+    return "n/a" if stat is None else f"{_fmt(stat, digits, 100)}%"
 
 
 def markdown_table(summary: dict[str, Any]) -> str:
@@ -329,10 +342,10 @@ def markdown_table(summary: dict[str, Any]) -> str:
     ]
     for method, e in summary["methods"].items():
         lines.append(
-            f"| {method} | {e['reached_good']}/{e['runs']} | {_fmt(e['steps_to_good'], 0)} "
-            f"| {_fmt(e['late_good_share'], 0, 100)}% | {_fmt(e.get('held_out_good_share'), 0, 100)}% "
+            f"| {method} | {e['reached_good']}/{e['runs']} | {_fmt(e['steps_to_good'], 0, missing='never')} "
+            f"| {_pct(e['late_good_share'], 0)} | {_pct(e.get('held_out_good_share'), 0)} "
             f"| {_fmt(e['final_lap_time_s'], 2)} "
-            f"| {_fmt(e['mean_speed_ftps'])} | {_fmt(e['fraction_above_limit'], 1, 100)}% "
+            f"| {_fmt(e['mean_speed_ftps'])} | {_pct(e['fraction_above_limit'], 1)} "
             f"| {_fmt(e.get('collisions_per_lap'), 2)} "
             f"| {_fmt(e.get('filtered_per_lap'), 1)} | {_fmt(e['wall_time_s'], 1)} | {_fmt(e['steps_per_s'], 0)} |"
         )

@@ -102,7 +102,7 @@ def test_shipped_compare_files_load(name):
     assert config.reference in methods
 
 
-def test_reanalyse_reproduces_the_table_without_training(tmp_path):
+def test_reanalyse_reproduces_the_table_without_training(tmp_path, capsys):
     path = tmp_path / "compare.yaml"
     lines = TINY.splitlines(keepends=True)
     start = lines.index("  dqn:\n")
@@ -114,3 +114,12 @@ def test_reanalyse_reproduces_the_table_without_training(tmp_path):
     assert not (again / "runs").exists()
     summary = json.loads((again / "summary.json").read_text())
     assert summary["methods"]["rule_based"]["late_good_share"]["mean"] == 1.0
+    # without its run folders (results/ commits none), a re-analysis is one line naming the first missing run
+    import shutil
+
+    shutil.rmtree(out / "runs")
+    capsys.readouterr()
+    assert main(["compare", str(path), "--reanalyse", str(out), "--out", str(tmp_path / "third")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"icarus: error: cannot re-analyse {out}: ") and "have no evaluations.npz" in err
+    assert err.count("\n") == 1
