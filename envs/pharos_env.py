@@ -211,16 +211,7 @@ class PharosEnv(AbstractEnv):
         for lane_id, x_ft, speed_ftps, politeness, headway in zip(
             lap.lanes, lap.positions_ft, lap.desired_speeds_ftps, lap.politeness, lap.time_headway_s
         ):
-            speed = ft_to_m(speed_ftps)
-            zombie = ZombieVehicle(
-                road,
-                road.lanes[lane_id].position(ft_to_m(x_ft), 0.0),
-                0.0,
-                speed,
-                target_lane_index=("0", "1", lane_id),
-                target_speed=speed,
-                enable_lane_change=t.lane_changes,
-            )
+            zombie = _zombie(road, lane_id, x_ft, speed_ftps, lane_changes=t.lane_changes)
             zombie.POLITENESS = politeness  # instance values over IDMVehicle's class constants
             zombie.TIME_WANTED = headway
             road.vehicles.append(zombie)
@@ -241,18 +232,7 @@ class PharosEnv(AbstractEnv):
             if z.speed_jitter_ftps:
                 speed_ftps += float(self.np_random.uniform(-z.speed_jitter_ftps, z.speed_jitter_ftps))
                 speed_ftps = max(speed_ftps, 1.0)
-            speed = ft_to_m(speed_ftps)
-            road.vehicles.append(
-                ZombieVehicle(
-                    road,
-                    road.lanes[lane_id].position(ft_to_m(x_ft), 0.0),
-                    0.0,
-                    speed,
-                    target_lane_index=("0", "1", lane_id),
-                    target_speed=speed,
-                    enable_lane_change=z.lane_changes,
-                )
-            )
+            road.vehicles.append(_zombie(road, lane_id, x_ft, speed_ftps, lane_changes=z.lane_changes))
 
     def step(self, action):
         """Filter and execute the command, simulate one decision interval, then compute the reward.
@@ -333,3 +313,17 @@ class PharosEnv(AbstractEnv):
             gym.logger.warn('render() called without a render_mode; construct with render_mode="rgb_array"')
             return None
         return super().render()
+
+
+def _zombie(road, lane_id: int, x_ft: float, speed_ftps: float, *, lane_changes: bool) -> ZombieVehicle:
+    """A zombie at ``x_ft`` on lane ``lane_id``, driving (and aiming for) ``speed_ftps``."""
+    speed = ft_to_m(speed_ftps)
+    return ZombieVehicle(
+        road,
+        road.lanes[lane_id].position(ft_to_m(x_ft), 0.0),
+        0.0,
+        speed,
+        target_lane_index=("0", "1", lane_id),
+        target_speed=speed,
+        enable_lane_change=lane_changes,
+    )
