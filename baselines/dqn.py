@@ -17,7 +17,7 @@ from pathlib import Path
 import gymnasium as gym
 
 from baselines.dqn_config import DqnConfig
-from icarus.errors import UserError
+from icarus_common.errors import UserError
 
 
 def _check_env(env: gym.Env) -> None:

@@ -14,7 +14,7 @@ import gymnasium as gym
 
 from baselines.dqn import _check_env, set_torch_threads
 from baselines.ppo_config import PpoConfig
-from icarus.errors import UserError
+from icarus_common.errors import UserError
 
 
 def build(config: PpoConfig, env: gym.Env, seed: int):

@@ -8,7 +8,7 @@ for the budget and calls the callbacks exactly like SB3's off-policy loop.
 It perceives through the simulator (``env.unwrapped``: the robot, its leader, the adjacent lanes),
 not only through the observation, so it needs a local Pharos/R env: ``pharos-remote-v0`` does not
 expose the simulator. ``predict(obs)`` answers for the env it was last pointed at with
-:meth:`RuleBasedDriver.perceive_through` (``lab.evaluation.run_episode`` does that before every
+:meth:`RuleBasedDriver.perceive_through` (``lab.measure.evaluation.run_episode`` does that before every
 episode; give it the eval env before SB3's ``EvalCallback`` or ``evaluate_policy``), by default the
 env it was built or loaded with, and checks that ``obs`` is that env's current observation.
 """
@@ -24,10 +24,10 @@ import numpy as np
 
 from baselines.expert_driver import ExpertDriver
 from baselines.rule_based_config import RuleBasedConfig
-from icarus.atomic import atomic_write_text
 from icarus.config import check_seed
-from icarus.errors import UserError, validate_model
-from icarus.sb3_surface import SB3Surface
+from icarus_common.atomic import atomic_write_text
+from icarus_common.errors import UserError, validate_model
+from icarus_common.sb3_surface import SB3Surface
 
 FILE_FORMAT = "icarus-rule-based"
 FILE_VERSION = 1

@@ -1,7 +1,7 @@
 """What the rule-based expert adds on a street (``pharos-street-v0``): lights, stop signs, limits, bends.
 
 It reads the street as it reads the road (through ``env.unwrapped``) and obeys the same rules the
-zombies do (envs/street_rules.py), with the robot's own braking:
+zombies do (envs/street/rules.py), with the robot's own braking:
 
 - a red or yellow light ahead is stopped for if the robot can stop before the line at the
   expert's comfortable deceleration (16.4 ft/s^2, below the hardest command's 20 ft/s^2, so the
@@ -13,7 +13,7 @@ zombies do (envs/street_rules.py), with the robot's own braking:
 - stopping is IDM against a standing car just past the line (the front stops about the expert's jam
   distance, 16.4 ft, before it);
 - its speed cap at the end of the decision is the highest speed from which braking at 10 ft/s^2
-  (``envs.street_rules.ANTICIPATION_DECELERATION_FTPS2``) meets every lower limit and bend advisory
+  (``envs.street.rules.ANTICIPATION_DECELERATION_FTPS2``) meets every lower limit and bend advisory
   ahead (``Street.safe_speed_ftps``), so it slows for bends and speed signs before reaching them.
 """
 
@@ -24,7 +24,7 @@ import weakref
 import numpy as np
 from highway_env.vehicle.kinematics import Vehicle
 
-from envs.street_rules import ANTICIPATION_DECELERATION_FTPS2, LOOKAHEAD_FT
+from envs.street.rules import ANTICIPATION_DECELERATION_FTPS2, LOOKAHEAD_FT
 from envs.units import FT_PER_M, ft_to_m
 
 

@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # this checkout
 
 import envs  # noqa: F401  (registers pharos-*)
 from envs.env_config import TRAFFIC_PRESETS
-from envs.street_config import STREET_PRESETS
+from envs.street.config import STREET_PRESETS
 
 
 def steps_per_second(env_id: str, steps: int, seed: int = 0, config: dict | None = None) -> float:

@@ -10,8 +10,8 @@ import numpy as np
 import envs  # noqa: F401
 from baselines.rule_based import RuleBasedDriver
 from baselines.rule_based_config import RuleBasedConfig
-from lab import seeding
-from lab.evaluation import evaluate
+from lab.measure.evaluation import evaluate
+from lab.run import seeding
 
 for env_id in ("pharos-accel-v1", "pharos-multilane-v1"):
     env = gym.make(env_id)

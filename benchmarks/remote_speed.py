@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     import gymnasium as gym
 
     import envs  # noqa: F401 - registers the Pharos/R ids
-    from envs.remote import RemoteEnv
+    from pharos_remote import RemoteEnv
 
     config = json.loads(args.env_config) if args.env_config else None
     try:

@@ -3,12 +3,12 @@
 Reports, per backend and worker count, the wall time of the sweep's jobs, jobs/s and the speed-up
 of 2 workers over 1 (2 workers on 2 cores: ideally 2x); Ray's start-up (a local instance) apart
 from the jobs; and Ray's fixed overhead per job: ``noop_jobs`` empty jobs one at a time through
-:func:`lab.backends.run_jobs` on Ray, against the same calls in this process. From these and the
+:func:`lab.run.backends.run_jobs` on Ray, against the same calls in this process. From these and the
 per-run training times of the committed comparisons it prints the paper estimate of the wall time
 of a 100-seed x 5-method x 3-preset study on N machines. The jobs are the sweep engine's own
-(:func:`lab.sweep.run_job`: train, final laps), so the figures include process start-up and imports.
+(:func:`lab.run.sweep.run_job`: train, final laps), so the figures include process start-up and imports.
 
-    python benchmarks/sweep_scaling.py [--seeds 6] [--budget 6000] [--out results/sweep_scaling]
+    python benchmarks/sweep_scaling.py [--seeds 6] [--budget 6000] [--out results/benchmarks/sweep_scaling]
 
 Writes OUT/scaling.json and OUT/scaling.png. The machine's load average is recorded beside the
 figures: on a shared machine the speed-up measures the cores this run got, not the code.
@@ -32,8 +32,8 @@ def _noop(job: int) -> int:
 
 
 def sweep_jobs(out: Path, seeds: int, budget: int):
-    from lab.experiment import load_experiment_data
-    from lab.sweep import make_jobs
+    from lab.run.experiment import load_experiment_data
+    from lab.run.sweep import make_jobs
 
     experiment = load_experiment_data(ROOT / "configs" / "accel.yaml")
     experiment.update(
@@ -47,8 +47,8 @@ def sweep_jobs(out: Path, seeds: int, budget: int):
 def time_sweep(backend: str, workers: int, seeds: int, budget: int) -> dict:
     import ray
 
-    from lab.backends import init_ray
-    from lab.sweep import run_sweep
+    from lab.run.backends import init_ray
+    from lab.run.sweep import run_sweep
 
     startup = 0.0
     if backend == "ray":
@@ -78,7 +78,7 @@ def ray_overhead_per_job(jobs: int) -> dict:
     """Seconds per empty job on Ray (one in flight at a time) minus the same calls in this process."""
     import ray
 
-    from lab.backends import init_ray, run_jobs
+    from lab.run.backends import init_ray, run_jobs
 
     init_ray(workers=1, address=None)
     ray.get(ray.remote(_noop).remote(0))

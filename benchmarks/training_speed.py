@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lab.experiment import load_experiment_config
+from lab.run.experiment import load_experiment_config
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -5,7 +5,7 @@
 # of inconsistent internal states and without it. The budget counts every env step, requests included.
 # The rule-based driver on pharos-multilane-v1 is the reference for good driving (lap by lap).
 #   nice -n 5 python -m lab.cli compare configs/compare_active_perception.yaml --out results/active_perception --workers 1
-# then: nice -n 5 python -m lab.active_report results/active_perception --laps 5 --stack-budget 20000
+# then: nice -n 5 python -m lab.experiments.active_perception.report results/active_perception --laps 5 --stack-budget 20000
 name: compare_active_perception
 env:
   id: pharos-multilane-v1

@@ -1,7 +1,7 @@
 # Issue 16 on the street: passive vs active perception on pharos-street-v0's generated streets
 # (intersections preset: 3-4 signalised intersections with cross traffic, light traffic queueing at
 # red; every reset draws a new street and traffic from its seed, training and evaluation seeds
-# disjoint, lab/seeding.py). Passive Icarus reads every street percept at every decision
+# disjoint, lab/run/seeding.py). Passive Icarus reads every street percept at every decision
 # (configs/icarus_street.yaml, on pharos-street-v0); active Icarus drives pharos-street-active-v0 (the
 # same streets, traffic, rules and dynamics; requests of ahead_own_lane and next_light as actions, up to
 # 3 per decision at -0.01 each) with Lion-style suppression of inconsistent internal states and without
@@ -9,7 +9,7 @@
 # expert is the reference for good driving: a lap within 5% of its time on the same street, with no
 # collision and no violation.
 #   nice -n 10 python -m lab.cli compare configs/compare_active_perception_street.yaml --out results/active_perception_street --workers 1
-# then: nice -n 10 python -m lab.active_report results/active_perception_street --laps 5
+# then: nice -n 10 python -m lab.experiments.active_perception.report results/active_perception_street --laps 5
 name: compare_active_perception_street
 env:
   id: pharos-street-v0

@@ -1,7 +1,7 @@
 # Issue #6's experiment: the subsumption stack (both applicability choices for the lane-change
 # module) against monolithic Icarus on the 21 joint commands (same bins over the union of the
 # stack's percepts), DQN on the 21 commands and the rule-based driver (IDM + MOBIL, the reference
-# for "good driving"). Same env, seeds and budget for all, measured by lab/comparison.py.
+# for "good driving"). Same env, seeds and budget for all, measured by lab/experiments/comparison.py.
 #   icarus compare configs/compare_multilane.yaml
 #   icarus compare configs/compare_multilane.yaml --seeds 4 --budget 20000 --out results/compare_multilane-quick
 name: compare_multilane

@@ -1,6 +1,6 @@
 # Issue 13's experiment: on held-out generated streets of the intersections preset (3-4 signalised
 # intersections with cross traffic, light traffic queueing at red; every reset draws a new street and
-# traffic from its seed, training and evaluation seeds disjoint, lab/seeding.py), the street
+# traffic from its seed, training and evaluation seeds disjoint, lab/run/seeding.py), the street
 # subsumption stack (stop-line module above the acceleration module), monolithic Icarus over the
 # union of its percepts, DQN and the rule-based expert, the reference for good driving: a lap within
 # 5% of the expert's time on the same street, completed with no collision and no violation.

@@ -8,7 +8,7 @@ first_seed: 0
 conditions:                       # the first is the baseline of the reduction
   without bias: [agent.bias_from_past_experience=false]
   with bias: [agent.bias_from_past_experience=true]
-settling:                         # lab/settling.py: the definition and why these defaults
+settling:                         # lab/measure/settling.py: the definition and why these defaults
   band_ftps: 2.5                  # 62.5-67.5 ft/s about v* = 65: steady cruising at 60 is not settled
   min_stretch_ft: 1000.0
   max_excursion_steps: 3

@@ -1,7 +1,7 @@
 """Pharos/R environments, registered with gymnasium on import (gymnasium 1.4 reads no plugins).
 
 Registration is idempotent (re-import and ``importlib.reload`` are silent) and by entry-point string,
-so ``import envs`` imports neither highway-env nor ``envs.remote``; the env classes load on
+so ``import envs`` imports neither highway-env nor ``pharos_remote``; the env classes load on
 ``gym.make``. ``gym.make("envs:pharos-accel-v0")`` works too.
 
 The v0 tasks stay registered unchanged beside v1 (committed results were made on them); gymnasium's
@@ -20,10 +20,10 @@ ENV_IDS = {
     "pharos-multilane-v0": "envs.multilane_task:PharosMultilaneEnv",
     "pharos-accel-v1": "envs.acceleration_task:PharosAccelV1Env",
     "pharos-multilane-v1": "envs.multilane_task:PharosMultilaneV1Env",
-    "pharos-street-v0": "envs.street_task:PharosStreetEnv",
-    "pharos-remote-v0": "envs.remote.client:RemoteEnv",
+    "pharos-street-v0": "envs.street.task:PharosStreetEnv",
+    "pharos-remote-v0": "pharos_remote.client:RemoteEnv",
     "pharos-multilane-active-v0": "envs.active_perception:PharosMultilaneActiveEnv",
-    "pharos-street-active-v0": "envs.street_active:PharosStreetActiveEnv",
+    "pharos-street-active-v0": "envs.street.active:PharosStreetActiveEnv",
 }
 
 for _env_id, _entry_point in ENV_IDS.items():

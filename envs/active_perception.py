@@ -2,7 +2,7 @@
 
 ``ActivePerception`` is the perceptual subcycle, a mixin put before a Pharos/R task class:
 ``pharos-multilane-active-v0`` (``PharosMultilaneActiveEnv``, here) on pharos-multilane-v1 and
-``pharos-street-active-v0`` (``envs.street_active``) on pharos-street-v0. A task says which
+``pharos-street-active-v0`` (``envs.street.active``) on pharos-street-v0. A task says which
 commands come first (``n_commands``), what it reads without a request (``proprioception``), what
 each sensor returns (``sensor_percepts``) and which sensors its road can read (``sensor_readers``).
 """
@@ -314,7 +314,7 @@ class PharosMultilaneActiveEnv(ActivePerception, PharosMultilaneV1Env):
 
     ## Adding sensors (the street scenarios)
     The subcycle is ``ActivePerception``'s (this module), shared with ``pharos-street-active-v0``
-    (``envs.street_active``), which reads ``next_light`` and ``next_bend`` on its street. A task
+    (``envs.street.active``), which reads ``next_light`` and ``next_bend`` on its street. A task
     returns a reader for each sensor its road has from ``sensor_readers()``; a configured sensor
     without a reader reads NONE_READING.
 

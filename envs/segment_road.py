@@ -2,7 +2,7 @@
 
 Overrides, all for speed on a straight road and with highway-env's semantics (the same vehicles,
 the same float operations in the same order, so the same trajectories to the bit:
-tests/test_traffic_digest.py, tests/test_traffic_batched.py):
+tests/envs/test_traffic_digest.py, tests/envs/test_traffic_batched.py):
 - ``neighbour_vehicles``: 1-D search on x (a vehicle is in a lane when within half a lane width
   plus 1 m of its centre, ``AbstractLane.on_lane(margin=1)``), no projection on every lane; by
   bisection in per-lane lists sorted by x, built once per physics frame (positions only change in

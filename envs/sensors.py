@@ -41,7 +41,7 @@ STREET_PERCEPT_BOUNDS: dict[str, tuple[float, float]] = {
     "bend_radius": (0.0, 1e6),
 }
 """Box bounds of the highway's ``next_light``/``next_bend`` percepts (the highway has none of them: they
-read NONE_READING). The street's percepts have their own (``envs.street_task.StreetPercepts``)."""
+read NONE_READING). The street's percepts have their own (``envs.street.task.StreetPercepts``)."""
 
 ROAD_SENSORS = ("ahead_own_lane", "ahead_left", "behind_left", "ahead_right", "behind_right")
 """The sensors a Pharos/R highway can read (the rest read NONE_READING there)."""
@@ -57,7 +57,7 @@ STREET_SENSOR_PERCEPTS: dict[str, tuple[str, ...]] = {
     "speed_limit": ("speed_limit",),
 }
 """The sensors of ``pharos-street-active-v0``, each returning pharos-street-v0's percepts of the same
-names (``envs.street_task.StreetPercepts``): ``next_light`` the next stop line within the sensor range
+names (``envs.street.task.StreetPercepts``): ``next_light`` the next stop line within the sensor range
 (a light's or a stop sign's: its distance, kind, light state and time in that state), ``next_bend``
 the next bend (distance, advisory speed), ``speed_limit`` the limit where the robot is (a look at the
 last sign). The four lane-side sensors are named so a config can list them, and read NONE_READING:

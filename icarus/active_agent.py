@@ -47,7 +47,7 @@ from icarus.agent import Icarus
 from icarus.config import DEFAULTS, IcarusConfig, Integer, Real, check_arguments
 from icarus.interface import BinSpec
 from icarus.policy import EpsilonGreedyPolicy
-from icarus.sb3_surface import env_attribute
+from icarus_common.sb3_surface import env_attribute
 
 ALIASING_METHODS = ("suppress", "none")
 

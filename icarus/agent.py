@@ -5,7 +5,7 @@ It assembles the four components of the paper's Figure 2: the reinforcement lear
 function (:mod:`icarus.policy`), the interface with the external environment
 (:mod:`icarus.interface`) and the internal world model (:mod:`icarus.world_model`), over one
 Q-table (:mod:`icarus.q_table`); the SB3 surface (VecEnv, callbacks, logger) is
-:mod:`icarus.sb3_surface`.
+:mod:`icarus_common.sb3_surface`.
 
 Randomness: ``np.random.SeedSequence(seed).spawn(3)`` gives one generator per component:
 ``policy`` (actions taken while learning, :meth:`Icarus.act`), ``planning`` (Dyna's sampled pairs)
@@ -27,14 +27,14 @@ import numpy as np
 from icarus import __version__
 from icarus.config import DEFAULTS, IcarusConfig, check_arguments, check_seed
 from icarus.dyna import DynaQ, OneStepQLearning
-from icarus.errors import validate_model
 from icarus.interface import BinSpec, EnvironmentInterface
 from icarus.policy import EpsilonGreedyPolicy
 from icarus.prioritized_sweeping import PrioritizedSweeping
 from icarus.q_table import QTable
 from icarus.save_file import check_arrays, read_agent_file, rebuilding, write_agent_file
-from icarus.sb3_surface import SB3Surface
 from icarus.world_model import make_world_model
+from icarus_common.errors import validate_model
+from icarus_common.sb3_surface import SB3Surface
 
 #: Names of the generators spawned from the seed, in spawn order.
 RNG_STREAMS = ("policy", "planning", "predict")
@@ -150,7 +150,7 @@ class Icarus(SB3Surface):
     ) -> Icarus:
         """An agent from a config mapping (the ``agent`` section of an experiment file).
 
-        A bad value raises :class:`icarus.errors.ConfigError` naming ``source`` and the key path
+        A bad value raises :class:`icarus_common.errors.ConfigError` naming ``source`` and the key path
         under ``prefix``. ``seed`` is not part of the section.
         """
         settings = validate_model(cls.config_model, dict(config or {}), source=source, prefix=prefix)

@@ -4,8 +4,8 @@ This model is the constructor's contract: ``Icarus(env, alpha=...)`` and the ``a
 an experiment file are both checked here, with one set of bounds, and each default below is the
 only place that value is written (with where it comes from). A direct caller gets a plain
 ``ValueError`` saying what is allowed (``alpha must be in (0, 1], got 1.5``,
-:func:`argument_error`); an experiment file gets a :class:`~icarus.errors.ConfigError` naming the
-file and the key path (:func:`icarus.errors.validate_model`).
+:func:`argument_error`); an experiment file gets a :class:`~icarus_common.errors.ConfigError` naming the
+file and the key path (:func:`icarus_common.errors.validate_model`).
 
 Example (YAML)::
 
@@ -182,7 +182,7 @@ def argument_error(model_cls: type[BaseModel], error: pydantic.ValidationError) 
     """``NAME must be REQUIREMENT, got VALUE``, the requirement read off the field's own constraints.
 
     For keyword arguments of a constructor (an experiment file's errors name the key path instead,
-    :func:`icarus.errors.validate_model`); deeper errors (inside the discretiser) keep pydantic's text.
+    :func:`icarus_common.errors.validate_model`); deeper errors (inside the discretiser) keep pydantic's text.
     """
     first = error.errors()[0]
     loc = first["loc"]

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from icarus.sb3_surface import env_attribute
+from icarus_common.sb3_surface import env_attribute
 
 BinSpec = Sequence[float] | Mapping[str, float | int]
 

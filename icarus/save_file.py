@@ -3,7 +3,7 @@
 Layout: a ``header`` member (UTF-8 JSON as a uint8 array) with ``format == "icarus-agent"``,
 ``version`` and everything scalar (hyperparameters, interface, counters, RNG states), plus one
 member per array (Q-table, world model, queue, last observation). The file is written through
-:func:`icarus.atomic.atomic_write`, so a run killed mid-save leaves the previous file intact, and
+:func:`icarus_common.atomic.atomic_write`, so a run killed mid-save leaves the previous file intact, and
 read with ``allow_pickle=False``; zip CRCs catch corrupted members. Any unreadable, truncated,
 foreign or wrong-version file raises ``ValueError`` naming the file (without NumPy's advice about
 ``allow_pickle``: a save file never holds pickled data, so one that does is simply not a save).
@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from icarus.atomic import atomic_write
+from icarus_common.atomic import atomic_write
 
 FORMAT = "icarus-agent"
 VERSION = 2

@@ -13,7 +13,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from icarus.errors import UserError
+from icarus_common.errors import UserError
 
 #: subcommand name -> module in lab.commands that defines it
 COMMANDS: dict[str, str] = {

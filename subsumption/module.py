@@ -1,6 +1,6 @@
 """A subsumption module: a learner, its percepts, its command channel, when it applies, its reward.
 
-A learning module's learner is an :class:`icarus.protocols.ModuleLearner` (Icarus is one):
+A learning module's learner is an :class:`icarus_common.protocols.ModuleLearner` (Icarus is one):
 ``act(observation, previous_state) -> (action, state)`` chooses as its own ``learn`` would,
 ``observe(obs, action, reward, next_obs, terminated, truncated)`` learns one real step and
 ``predict(...)`` answers SB3-style, all on the module's
@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from icarus.protocols import ModuleLearner
+from icarus_common.protocols import ModuleLearner
 from subsumption.applicability import Condition
 from subsumption.module_rewards import ModuleReward
 from subsumption.percept_view import CHANNEL_COMMANDS, PerceptView

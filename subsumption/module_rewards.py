@@ -26,7 +26,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from envs.env_config import PharosConfig
-from envs.street_config import StreetConfig
+from envs.street.config import StreetConfig
 
 #: the env's default config, whose reward weights the module defaults are (not copies of them)
 _ENV_DEFAULTS = PharosConfig()

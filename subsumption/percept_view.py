@@ -18,7 +18,7 @@ from gymnasium import spaces
 
 from envs.commands import ACCELERATIONS_FTPS2, LANE_CHANGES
 from envs.percepts import PERCEPT_DESCRIPTIONS
-from envs.street_config import STREET_PERCEPT_DESCRIPTIONS
+from envs.street.config import STREET_PERCEPT_DESCRIPTIONS
 
 #: command channel -> the commands of that channel, in action-index order
 CHANNEL_COMMANDS: dict[str, tuple] = {"longitudinal": ACCELERATIONS_FTPS2, "lateral": LANE_CHANGES}

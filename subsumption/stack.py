@@ -38,10 +38,10 @@ from gymnasium import spaces
 
 from icarus import __version__
 from icarus.config import check_seed
-from icarus.errors import ConfigError, validate_model
 from icarus.interface import percept_names_of
 from icarus.save_file import rebuilding
-from icarus.sb3_surface import SB3Surface
+from icarus_common.errors import ConfigError, validate_model
+from icarus_common.sb3_surface import SB3Surface
 from subsumption.applicability import compile_condition
 from subsumption.arbiter import Arbiter, Decision
 from subsumption.layers import MODULE_TYPES

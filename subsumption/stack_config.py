@@ -43,7 +43,7 @@ from pydantic_core import PydanticCustomError
 from envs.commands import ACCELERATIONS_FTPS2
 from envs.env_config import PharosConfig
 from icarus.config import BinSpecField, IcarusConfig
-from icarus.errors import config_error_from_validation
+from icarus_common.errors import config_error_from_validation
 from subsumption.layers import MODULE_TYPES, LayerConfig
 from subsumption.percept_view import KNOWN_PERCEPTS
 

@@ -4,7 +4,7 @@ Members: ``header.json`` (UTF-8 JSON: ``format == "icarus-subsumption-stack"``, 
 stack config, seed, spaces, counters, position in the episode, and the member name of each saved
 learner) and ``layers/<name>.npz``, each a learning module's own Icarus save
 (:mod:`icarus.save_file`), byte for byte. Hand-written layers have no member: they are rebuilt
-from the config. Written through :func:`icarus.atomic.atomic_write`; zip CRCs catch corruption.
+from the config. Written through :func:`icarus_common.atomic.atomic_write`; zip CRCs catch corruption.
 An unreadable, truncated, foreign or wrong-version file raises ``ValueError`` naming the file.
 """
 
@@ -16,7 +16,7 @@ import os
 import zipfile
 from typing import Any
 
-from icarus.atomic import atomic_write
+from icarus_common.atomic import atomic_write
 
 FORMAT = "icarus-subsumption-stack"
 VERSION = 1

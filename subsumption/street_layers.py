@@ -23,8 +23,8 @@ from __future__ import annotations
 import copy
 from typing import Any
 
-from envs.street_config import StreetConfig
-from envs.street_task import street_discretizer
+from envs.street.config import StreetConfig
+from envs.street.task import street_discretizer
 
 _ENV = StreetConfig()
 

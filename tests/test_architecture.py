@@ -11,15 +11,19 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("icarus", "lab", "envs", "baselines", "subsumption")
+PACKAGES = ("icarus_common", "icarus", "lab", "envs", "pharos_remote", "baselines", "subsumption")
 #: package -> the project packages it may import (the arrows of docs/CONTRACTS.md)
 ALLOWED = {
-    "envs": set(),
-    "icarus": set(),
-    "baselines": {"icarus", "envs"},
-    "subsumption": {"icarus", "envs"},
-    "lab": {"icarus", "envs", "baselines", "subsumption"},
+    "icarus_common": set(),
+    "envs": {"icarus_common"},
+    "pharos_remote": {"icarus_common"},
+    "icarus": {"icarus_common"},
+    "baselines": {"icarus_common", "icarus", "envs"},
+    "subsumption": {"icarus_common", "icarus", "envs"},
+    "lab": {"icarus_common", "icarus", "envs", "pharos_remote", "baselines", "subsumption"},
 }
+#: gymnasium entry points: the one table of env ids names the remote env's class lazily, by string
+NAMED_BY_STRING = {"envs": {"pharos_remote"}}
 
 
 def imported_packages(path: Path) -> set[str]:
@@ -61,7 +65,7 @@ def test_no_package_names_another_by_string(package):
     wrong = {
         str(path.relative_to(ROOT)): sorted(named - {package})
         for path in (ROOT / package).rglob("*.py")
-        if (named := modules_named_by_string(path)) - {package}
+        if (named := modules_named_by_string(path)) - {package} - NAMED_BY_STRING.get(package, set())
     }
     assert not wrong, wrong
 
@@ -69,7 +73,7 @@ def test_no_package_names_another_by_string(package):
 def test_the_checks_can_fail(tmp_path):
     module = tmp_path / "m.py"
     module.write_text(
-        "import lab.training\nfrom subsumption.stack import SubsumptionStack\ndef f():\n    import envs\n"
+        "import lab.run.training\nfrom subsumption.stack import SubsumptionStack\ndef f():\n    import envs\n"
         "REGISTRY = {'dqn': 'baselines.dqn:ALGORITHM'}\n"
     )
     assert imported_packages(module) == {"lab", "subsumption", "envs"}

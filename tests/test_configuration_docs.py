@@ -5,9 +5,9 @@ from pathlib import Path
 import pytest
 from pydantic import BaseModel
 
-from lab.comparison import CompareConfig
-from lab.experiment import ExperimentConfig
-from lab.reproduction import ReproduceConfig
+from lab.experiments.comparison import CompareConfig
+from lab.experiments.reproduction import ReproduceConfig
+from lab.run.experiment import ExperimentConfig
 
 DOC = (Path(__file__).resolve().parents[1] / "docs" / "configuration.md").read_text()
 

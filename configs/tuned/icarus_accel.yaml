@@ -1,4 +1,4 @@
-# Tuned icarus for pharos-accel-v0: results/tune_icarus_accel/best.yaml (an Optuna study of 8 trials, configs/tune_icarus_accel.yaml;
+# Tuned icarus for pharos-accel-v0: results/tune/icarus_accel/best.yaml (an Optuna study of 8 trials, configs/tune_icarus_accel.yaml;
 # see the README's "Experiments at scale"), copied here unchanged below this header.
 #   icarus train configs/tuned/icarus_accel.yaml
 name: icarus_accel_tuned

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lab.backends import add_backend_arguments
+from lab.run.backends import add_backend_arguments
 
 EXAMPLES = """\
 examples:
@@ -45,9 +45,9 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from icarus.errors import UserError
-    from lab.backends import check_backend
-    from lab.comparison import compare, load_compare_config, markdown_table, reanalyse
+    from icarus_common.errors import UserError
+    from lab.experiments.comparison import compare, load_compare_config, markdown_table, reanalyse
+    from lab.run.backends import check_backend
 
     for flag in ("seeds", "budget", "workers"):
         value = getattr(args, flag)

@@ -35,7 +35,7 @@ def add_parser(subparsers) -> None:
         type=int,
         default=None,
         help="episode k is reset with seed+k (which may be a lap the run trained on); default: the run's "
-        "held-out laps (its final_evaluation stream, lab/seeding.py), as icarus compare measures",
+        "held-out laps (its final_evaluation stream, lab/run/seeding.py), as icarus compare measures",
     )
     parser.add_argument("--config", type=Path, help="experiment file, for a model file outside its run folder")
     parser.add_argument(
@@ -65,9 +65,9 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from icarus.atomic import atomic_write_text
-    from icarus.errors import UserError
-    from lab.evaluation import aggregate, evaluate_target, generalisation_gap, plot_traffic, traffic_summary
+    from icarus_common.atomic import atomic_write_text
+    from icarus_common.errors import UserError
+    from lab.measure.evaluation import aggregate, evaluate_target, generalisation_gap, plot_traffic, traffic_summary
 
     if args.episodes < 1:
         raise UserError(f"--episodes must be at least 1, got {args.episodes}")
@@ -143,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
             payload["traffic"] = traffic
     if result["videos"]:
         payload["videos"] = [str(v) for v in result["videos"]]
-        from lab.video import mp4_available
+        from lab.measure.video import mp4_available
 
         pace = "real time" if args.speed_up == 1 else f"{args.speed_up:g}x real time"
         note = "" if mp4_available() else " (GIF only: install moviepy for MP4)"

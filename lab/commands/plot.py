@@ -35,9 +35,9 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from icarus.errors import UserError
-    from lab.plots import plot_run_figures
-    from lab.run_folder import RunFolder
+    from icarus_common.errors import UserError
+    from lab.measure.plots import plot_run_figures
+    from lab.run.run_folder import RunFolder
 
     run = RunFolder(args.run)
     if not run.trajectory.is_file():

@@ -5,19 +5,19 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lab.backends import add_backend_arguments
+from lab.run.backends import add_backend_arguments
 
 EXAMPLES = """\
 examples:
   icarus reproduce                       # 12 runs per condition, like the paper
-  icarus reproduce --runs 30 --out results/reproduce-30
-  icarus reproduce --runs 30 --reanalyse results/reproduce-30 --out results/stretch-3500 \
+  icarus reproduce --runs 30 --out results/reproduce/30
+  icarus reproduce --runs 30 --reanalyse results/reproduce/30 --out results/stretch-3500 \
       --set settling.min_stretch_ft=3500
-  icarus reproduce --reanalyse results/reproduce-100 --sensitivity --out results/reproduce-100-sensitivity
-  icarus reproduce --ablation configs/ablations/reacceleration.yaml   # results/ablation-*
+  icarus reproduce --reanalyse results/reproduce/100 --sensitivity --out results/reproduce/100-sensitivity
+  icarus reproduce --ablation configs/ablations/reacceleration.yaml   # results/ablations/*
 """
 
-#: the default config, shipped with the package (lab.shipped): found from any working directory
+#: the default config, shipped with the package (lab.run.shipped): found from any working directory
 DEFAULT_CONFIG = "reproduce.yaml"
 
 
@@ -41,7 +41,7 @@ def add_parser(subparsers) -> None:
     )
     parser.add_argument("--runs", type=int, help="runs per condition (default: the config's, 12)")
     parser.add_argument(
-        "--out", type=Path, default=Path("results/reproduce"), help="output folder (default: %(default)s)"
+        "--out", type=Path, default=Path("results/reproduce/12"), help="output folder (default: %(default)s)"
     )
     parser.add_argument("--workers", type=int, help="processes (default: the config's, 2)")
     parser.add_argument(
@@ -71,23 +71,24 @@ def add_parser(subparsers) -> None:
         type=Path,
         metavar="FILE",
         help="an ablation file (rows of overrides, configs/ablations/): train each row into "
-        "results/ablation-<row> (re-measure it if it already holds runs) and write "
-        "results/ablation-reacceleration/table.md, the baseline row from --reanalyse (default results/reproduce-100)",
+        "results/ablations/<row> (re-measure it if it already holds runs) and write "
+        "results/ablations/reacceleration/table.md, the baseline row from --reanalyse "
+        "(default results/reproduce/100)",
     )
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from icarus.errors import UserError
-    from lab.backends import check_backend
-    from lab.reproduction import load_reproduce_config, markdown_table, reproduce, sensitivity
+    from icarus_common.errors import UserError
+    from lab.experiments.reproduction import load_reproduce_config, markdown_table, reproduce, sensitivity
+    from lab.run.backends import check_backend
 
     if args.runs is not None and args.runs < 1:
         raise UserError(f"--runs must be at least 1, got {args.runs}")
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
     if args.config is None:
-        from lab.shipped import shipped_config
+        from lab.run.shipped import shipped_config
 
         try:
             args.config = shipped_config(DEFAULT_CONFIG)
@@ -98,13 +99,13 @@ def run(args: argparse.Namespace) -> int:
     updates = {k: v for k, v in {"runs": args.runs, "workers": args.workers}.items() if v is not None}
     config = config.model_copy(update=updates)
     if args.ablation is not None:
-        from icarus.errors import validate_model
-        from lab.reproduction import AblationConfig, ablation
-        from lab.yaml_io import load_yaml_file
+        from icarus_common.errors import validate_model
+        from lab.experiments.reproduction import AblationConfig, ablation
+        from lab.run.yaml_io import load_yaml_file
 
         rows = validate_model(AblationConfig, load_yaml_file(args.ablation), source=str(args.ablation))
-        ablation(config, base, rows, Path("results"), baseline=args.reanalyse or Path("results/reproduce-100"))
-        print((Path("results") / "ablation-reacceleration" / "table.md").read_text(), end="")
+        ablation(config, base, rows, Path("results"), baseline=args.reanalyse or Path("results/reproduce/100"))
+        print((Path("results") / "ablations" / "reacceleration" / "table.md").read_text(), end="")
         return 0
     if args.sensitivity:
         if args.reanalyse is None:

@@ -10,11 +10,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from icarus.errors import UserError
+from icarus_common.errors import UserError
 
 DESCRIPTION = """\
 Serve an environment over TCP so that a learner in another process, or on another host, uses it
-through envs.remote.RemoteEnv (gym id pharos-remote-v0). Each connection gets its own
+through pharos_remote.RemoteEnv (gym id pharos-remote-v0). Each connection gets its own
 environment instance; several clients may connect at once. The server binds to loopback
 (127.0.0.1) unless --host says otherwise, and stops cleanly on SIGTERM or Ctrl-C.
 
@@ -35,7 +35,7 @@ client side (python):
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    from envs.remote.protocol import DEFAULT_PORT
+    from pharos_remote.protocol import DEFAULT_PORT
 
     parser = subparsers.add_parser(
         "serve-env",
@@ -117,10 +117,10 @@ def resolve_target(target: str, env_config: dict[str, Any]) -> tuple[str, dict[s
     if not path.is_file():
         raise UserError(f"{target}: no such config file")
     try:
-        from lab.experiment import load_experiment_config
+        from lab.run.experiment import load_experiment_config
     except ImportError as error:
         raise UserError(
-            f"{target}: serving a YAML experiment config needs lab.experiment, "
+            f"{target}: serving a YAML experiment config needs lab.run.experiment, "
             f"which cannot be imported ({error}); pass an env id and --env-config instead"
         ) from None
     experiment = load_experiment_config(path)
@@ -169,8 +169,8 @@ def run(args: argparse.Namespace) -> int:
     except Exception as error:
         logging.getLogger(__name__).warning("import envs failed (%s: %s)", type(error).__name__, error)
 
-    from envs.remote.protocol import PROTOCOL_VERSION, format_address
-    from envs.remote.server import EnvServer, serve
+    from pharos_remote.protocol import PROTOCOL_VERSION, format_address
+    from pharos_remote.server import EnvServer, serve
 
     server = EnvServer(
         env_id,

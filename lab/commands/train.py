@@ -54,9 +54,9 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from icarus.errors import UserError
-    from lab.experiment import load_experiment_config
-    from lab.training import resume, train
+    from icarus_common.errors import UserError
+    from lab.run.experiment import load_experiment_config
+    from lab.run.training import resume, train
 
     if args.resume is not None:
         if args.config is not None or args.seed is not None or args.out is not None:

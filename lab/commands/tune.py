@@ -1,19 +1,19 @@
-"""``icarus tune CONFIG``: an Optuna study of an experiment's hyperparameters (lab/tuning.py)."""
+"""``icarus tune CONFIG``: an Optuna study of an experiment's hyperparameters (lab/experiments/tuning.py)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from lab.backends import add_backend_arguments
+from lab.run.backends import add_backend_arguments
 
 EXAMPLES = """\
 examples:
   icarus tune configs/tune_icarus_accel.yaml --trials 12
-  icarus tune configs/tune_dqn_accel.yaml --trials 4 --out results/tune_dqn_accel   # 4 more, same study
+  icarus tune configs/tune_dqn_accel.yaml --trials 4 --out results/tune/dqn_accel   # 4 more, same study
   icarus tune configs/tune_dqn_accel.yaml --workers 8 --backend ray --address auto \\
       --storage postgresql://user:pw@db-host/optuna
-  icarus train results/tune_dqn_accel/best.yaml
+  icarus train results/tune/dqn_accel/best.yaml
 """
 
 
@@ -35,7 +35,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--trials", type=int, help="trials to add to the study (default: the file's, 12)")
     parser.add_argument("--seeds", type=int, help="training runs per trial (default: the file's, 1)")
     parser.add_argument("--workers", type=int, help="trials at once (default: the file's, 1)")
-    parser.add_argument("--out", type=Path, help="output folder (default: results/tune_<name>)")
+    parser.add_argument("--out", type=Path, help="output folder (default: results/tune/<name>)")
     parser.add_argument(
         "--storage", metavar="URL", help="Optuna RDB URL of the study (default: sqlite:///DIR/study.db)"
     )
@@ -44,9 +44,9 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from icarus.errors import UserError
-    from lab.backends import check_backend
-    from lab.tuning import load_tune_spec, tune, tune_out
+    from icarus_common.errors import UserError
+    from lab.experiments.tuning import load_tune_spec, tune, tune_out
+    from lab.run.backends import check_backend
 
     for flag in ("trials", "seeds", "workers"):
         value = getattr(args, flag)

@@ -1,0 +1,381 @@
+"""The paper's figure: robot speed (ft/s) against cumulative distance (ft) while learning.
+
+Figures 4 and 5 of the paper plot each run this way; the lap resets (back to the start at 0 ft/s
+every 3500 ft) show as downward spikes. Drawn with matplotlib's object API on the Agg canvas, so
+nothing needs a display and no global pyplot state is touched.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from icarus_common.atomic import atomic_write
+from lab.run.run_folder import RunFolder
+from lab.run.trajectory_log import read_trajectory
+
+
+def draw_speed_vs_distance(
+    ax: Axes,
+    columns: Mapping[str, np.ndarray],
+    *,
+    speed_limit_ftps: float | None,
+    title: str | None = None,
+    settled_at_ft: float | None = None,
+) -> None:
+    distance = np.asarray(columns["cumulative_distance_ft"])
+    speed = np.asarray(columns["speed_ftps"])
+    # Start each lap from (its start distance, 0 ft/s) so the reset spikes reach zero as in the paper.
+    lap = np.asarray(columns["lap"])
+    xs, ys = [0.0], [0.0]
+    for i in range(len(distance)):
+        if i > 0 and lap[i] != lap[i - 1]:
+            xs.append(distance[i - 1])
+            ys.append(0.0)
+        xs.append(distance[i])
+        ys.append(speed[i])
+    ax.plot(xs, ys, linewidth=0.8, color="tab:blue", label="robot speed")
+    if speed_limit_ftps is not None:
+        ax.axhline(speed_limit_ftps, color="tab:red", linestyle="--", linewidth=0.8, label="speed limit")
+    if settled_at_ft is not None:
+        ax.axvline(settled_at_ft, color="tab:green", linestyle=":", linewidth=1.0, label="settled")
+    ax.set_xlabel("distance (ft)")
+    ax.set_ylabel("speed (ft/s)")
+    ax.set_ylim(bottom=0)
+    ax.set_xlim(left=0)
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+
+
+def save_figure(fig: Figure, path: Path) -> Path:
+    path = Path(path)
+    with atomic_write(path, "wb") as handle:
+        fig.savefig(handle, format=path.suffix.lstrip(".") or "png", dpi=120, bbox_inches="tight")
+    return path
+
+
+def plot_run(run_dir: Path, out: Path | None = None, *, speed_limit_ftps: float | None = None) -> Path:
+    """Write the speed-versus-distance figure of a run folder; returns the image path."""
+    run_dir = Path(run_dir)
+    columns = read_trajectory(RunFolder(run_dir).trajectory)
+    if speed_limit_ftps is None:
+        speed_limit_ftps = speed_limit_of_run(run_dir)
+    fig = Figure(figsize=(8, 3.2))
+    ax = fig.add_subplot()
+    draw_speed_vs_distance(ax, columns, speed_limit_ftps=speed_limit_ftps, title=run_dir.name)
+    ax.legend(loc="lower right", fontsize=8)
+    return save_figure(fig, out or RunFolder(run_dir).plot)
+
+
+def draw_climbs(
+    ax: Axes,
+    columns: Mapping[str, np.ndarray],
+    *,
+    decision_interval_s: float,
+    speed_limit_ftps: float | None,
+    horizon_s: float = 15.0,
+    reference_ftps2: float | None = 15.0,
+) -> None:
+    """Speed against time since the start of each lap (every lap starts from rest): the first lap
+    and the climb after each reset, one line each, beside the paper's ~15 ft/s^2 as a dashed slope."""
+    speed = np.asarray(columns["speed_ftps"], dtype=float)
+    lap = np.asarray(columns["lap"])
+    boundaries = np.flatnonzero(np.diff(lap)) + 1
+    starts, stops = np.r_[0, boundaries], np.r_[boundaries, len(speed)]
+    cmap = matplotlib.colormaps["viridis"]
+    steps = max(1, round(horizon_s / decision_interval_s))
+    for index, (start, stop) in enumerate(zip(starts, stops, strict=True)):
+        climb = speed[start : min(stop, start + steps)]
+        times = decision_interval_s * np.arange(len(climb) + 1)
+        label = "first lap" if index == 0 else f"after reset {index}"
+        color = "tab:orange" if index == 0 else cmap(0.15 + 0.7 * (index - 1) / max(1, len(starts) - 2))
+        ax.plot(times, np.r_[0.0, climb], linewidth=1.0, color=color, label=label)
+    if reference_ftps2 is not None:
+        ax.plot(
+            [0, horizon_s],
+            [0, reference_ftps2 * horizon_s],
+            color="black",
+            linestyle="--",
+            linewidth=0.8,
+            label=f"{reference_ftps2:g} ft/s² (paper)",
+        )
+    if speed_limit_ftps is not None:
+        ax.axhline(speed_limit_ftps, color="tab:red", linestyle="--", linewidth=0.8, label="speed limit")
+    ax.set_xlim(0, horizon_s)
+    ax.set_xlabel("time since the lap's start (s)")
+    ax.set_title("climb from rest, each lap", fontsize=9)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+
+
+def plot_runs_grid(
+    panels: Sequence[tuple[str, Mapping[str, np.ndarray], float | None]],
+    out: Path,
+    *,
+    speed_limit_ftps: float | None,
+    suptitle: str | None = None,
+    speed_max_ftps: float | None = None,
+    decision_interval_s: float | None = None,
+) -> Path:
+    """Several runs stacked, like the paper's Figures 4 and 5 (three runs each): (title, columns,
+    settled_at_ft). Every panel shares one y-scale, 0 to ``speed_max_ftps`` (pass the same value to
+    both figures to compare them; default the highest speed plotted). With ``decision_interval_s``
+    each run gets a second panel, its climbs from rest against time (:func:`draw_climbs`)."""
+    fig = runs_grid_figure(
+        panels,
+        speed_limit_ftps=speed_limit_ftps,
+        suptitle=suptitle,
+        speed_max_ftps=speed_max_ftps,
+        decision_interval_s=decision_interval_s,
+    )
+    return save_figure(fig, out)
+
+
+def runs_grid_figure(
+    panels: Sequence[tuple[str, Mapping[str, np.ndarray], float | None]],
+    *,
+    speed_limit_ftps: float | None,
+    suptitle: str | None = None,
+    speed_max_ftps: float | None = None,
+    decision_interval_s: float | None = None,
+) -> Figure:
+    """The figure :func:`plot_runs_grid` saves."""
+    if speed_max_ftps is None:
+        speed_max_ftps = max(float(np.max(c["speed_ftps"], initial=0.0)) for _, c, _ in panels)
+    top = 1.05 * max(speed_max_ftps, speed_limit_ftps or 0.0, 1.0)
+    climbs = decision_interval_s is not None
+    fig = Figure(figsize=(12 if climbs else 8, 2.4 * len(panels) + 0.6))
+    axes = fig.subplots(
+        len(panels),
+        2 if climbs else 1,
+        squeeze=False,
+        sharey=True,
+        gridspec_kw={"width_ratios": [3, 1]} if climbs else None,
+    )
+    for row, (title, columns, settled) in zip(axes, panels, strict=True):
+        draw_speed_vs_distance(row[0], columns, speed_limit_ftps=speed_limit_ftps, title=title, settled_at_ft=settled)
+        row[0].set_ylim(0, top)
+        if climbs:
+            draw_climbs(row[1], columns, decision_interval_s=decision_interval_s, speed_limit_ftps=speed_limit_ftps)
+            row[1].set_ylim(0, top)
+    axes[0][0].legend(loc="lower right", fontsize=7, framealpha=0.9)
+    if climbs:
+        axes[0][1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, borderaxespad=0)
+    if suptitle:
+        fig.suptitle(suptitle)
+    fig.tight_layout()
+    return fig
+
+
+def speed_limit_of_run(run_dir: Path) -> float | None:
+    """The speed limit of the run's env (None for an env without one)."""
+    return env_facts_of_run(run_dir)["speed_limit_ftps"]
+
+
+def env_facts_of_run(run_dir: Path) -> dict[str, float | None]:
+    """The task facts of the run's env the plots draw (None where the env has no such fact)."""
+    from lab.run.experiment import load_experiment_config
+
+    config = load_experiment_config(RunFolder(run_dir).config, check_env=False)
+    env = config.make_env()
+    try:
+        names = ("speed_limit_ftps", "segment_length_ft", "decision_interval_s")
+        return {name: getattr(env.unwrapped, name, None) for name in names}
+    finally:
+        env.close()
+
+
+#: ``icarus plot`` adds the lap-time-per-lap figure for runs of at least this many laps, where the
+#: speed-versus-distance figure gets too dense to read lap by lap
+LAP_PLOT_MIN_LAPS = 5
+
+
+def lap_table(columns: Mapping[str, np.ndarray], segment_length_ft: float | None) -> list[dict[str, float | str]]:
+    """One entry per lap of a trajectory log: ``lap``, ``steps`` and how it ended (``end``):
+    "finished" (reached the segment's end), "crashed", "timed out" (the lap-time limit) or
+    "cut off" (the log stops inside it: the step budget ended, or a resume restarted from an earlier
+    checkpoint)."""
+    laps = np.asarray(columns["lap"]).astype(int)
+    table = []
+    for lap in np.unique(laps):
+        rows = np.flatnonzero(laps == lap)
+        last = rows[-1]
+        if columns["terminated"][last] or columns["truncated"][last]:
+            if columns["crashed"][last]:
+                end = "crashed"
+            elif segment_length_ft is None or columns["position_ft"][last] >= segment_length_ft:
+                end = "finished"
+            else:
+                end = "timed out"
+        else:
+            end = "cut off"
+        table.append({"lap": int(lap), "steps": len(rows), "end": end})
+    return table
+
+
+def lap_times_figure(
+    table: Sequence[Mapping[str, float | str]],
+    *,
+    decision_interval_s: float,
+    title: str,
+    reference_lap_s: float | None = None,
+) -> Figure:
+    """Lap time against lap number; laps that did not finish as crosses at their length so far."""
+    fig = Figure(figsize=(8, 3.2))
+    ax = fig.add_subplot()
+    lap = np.array([row["lap"] for row in table], dtype=float)
+    seconds = np.array([row["steps"] for row in table], dtype=float) * decision_interval_s
+    finished = np.array([row["end"] == "finished" for row in table])
+    ax.plot(lap[finished], seconds[finished], marker="o", markersize=3, linewidth=0.8, label="finished lap")
+    for end, color in (("crashed", "tab:red"), ("timed out", "tab:orange"), ("cut off", "tab:gray")):
+        mask = np.array([row["end"] == end for row in table])
+        if mask.any():
+            ax.plot(lap[mask], seconds[mask], linestyle="none", marker="x", color=color, label=f"{end} (time so far)")
+    if reference_lap_s is not None:
+        ax.axhline(reference_lap_s, color="tab:red", linestyle="--", linewidth=0.8, label="segment at the speed limit")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("lap")
+    ax.set_ylabel("lap time (s)")
+    ax.set_ylim(bottom=0)
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def plot_lap_times(run_dir: Path, out: Path | None = None) -> Path:
+    """Write the lap-time-per-lap figure of a run folder (``lap_times.png``); returns its path."""
+    run = RunFolder(run_dir)
+    columns = read_trajectory(run.trajectory)
+    facts = env_facts_of_run(run.path)
+    table = lap_table(columns, facts["segment_length_ft"])
+    finished = sum(row["end"] == "finished" for row in table)
+    reference = None
+    if facts["segment_length_ft"] and facts["speed_limit_ftps"]:
+        reference = facts["segment_length_ft"] / facts["speed_limit_ftps"]
+    fig = lap_times_figure(
+        table,
+        decision_interval_s=facts["decision_interval_s"] or 1.0,
+        title=f"{run.path.name}: lap time per lap ({finished} of {len(table)} laps finished)",
+        reference_lap_s=reference,
+    )
+    return save_figure(fig, out or run.lap_plot)
+
+
+def plot_run_figures(run_dir: Path, out: Path | None = None) -> list[Path]:
+    """What ``icarus plot`` writes: the speed-versus-distance figure, and for a run of at least
+    ``LAP_PLOT_MIN_LAPS`` laps the lap-time-per-lap figure (beside ``out`` when it is given)."""
+    written = [plot_run(run_dir, out)]
+    columns = read_trajectory(RunFolder(run_dir).trajectory)
+    if len(np.unique(columns["lap"])) >= LAP_PLOT_MIN_LAPS:
+        lap_out = None if out is None else Path(out).with_name(Path(out).stem + "_lap_times" + Path(out).suffix)
+        written.append(plot_lap_times(run_dir, lap_out))
+    return written
+
+
+def learning_curves_figure(
+    curves: Mapping[str, Sequence[tuple[np.ndarray, ...]]],
+    *,
+    reference_lap: float,
+    title: str,
+    speed_limit_ftps: float | None = None,
+    lap_time_limit_s: float | None = None,
+) -> Figure:
+    """Greedy lap time and mean speed against training steps, per method: the mean over its runs,
+    a 95% band (1.96 standard errors) only where there are at least two runs, n in the legend and
+    the title, a cross on each evaluation in which a lap did not finish (its lap time is counted
+    at the lap-time limit, ``lap_time_limit_s``), and the speed limit on the speed panel.
+
+    :param curves: method -> one ``(steps, lap_time_s, mean_speed_ftps[, unfinished])`` per run
+        (``unfinished``: per evaluation, whether one of its laps did not finish)
+    """
+    fig = Figure(figsize=(9, 3.8))
+    ax_lap, ax_speed = fig.subplots(1, 2)
+    counts = {method: len(runs) for method, runs in curves.items() if runs}
+    marked = False
+    for method, runs in curves.items():
+        if not runs:
+            continue
+        length = min(len(r[0]) for r in runs)
+        steps = runs[0][0][:length]
+        n = len(runs)
+        unfinished = np.zeros(length, dtype=bool)
+        for run in runs:
+            if len(run) > 3:
+                unfinished |= np.asarray(run[3][:length], dtype=bool)
+        for ax, index in ((ax_lap, 1), (ax_speed, 2)):
+            values = np.array([r[index][:length] for r in runs], dtype=float)
+            mean = np.nanmean(values, axis=0)
+            (line,) = ax.plot(steps, mean, label=f"{method} (n={n})", linewidth=1.2)
+            if n >= 2:
+                sem = np.nanstd(values, axis=0, ddof=1) / np.sqrt(n)
+                ax.fill_between(steps, mean - 1.96 * sem, mean + 1.96 * sem, color=line.get_color(), alpha=0.2)
+            if ax is ax_lap and unfinished.any():
+                ax.plot(
+                    steps[unfinished],
+                    mean[unfinished],
+                    linestyle="none",
+                    marker="x",
+                    markersize=5,
+                    color=line.get_color(),
+                    label=None if marked else _unfinished_label(lap_time_limit_s),
+                )
+                marked = True
+    ax_lap.axhline(reference_lap, color="black", linestyle=":", linewidth=0.8, label="reference lap time")
+    if speed_limit_ftps is not None:
+        ax_speed.axhline(speed_limit_ftps, color="tab:red", linestyle="--", linewidth=0.8, label="speed limit")
+    ax_lap.set_xlabel("environment steps")
+    ax_lap.set_ylabel("greedy lap time (s)")
+    ax_speed.set_xlabel("environment steps")
+    ax_speed.set_ylabel("greedy mean speed (ft/s)")
+    ax_lap.legend(fontsize=7)
+    ax_speed.legend(fontsize=7)
+    for ax in (ax_lap, ax_speed):
+        ax.grid(True, linewidth=0.3, alpha=0.5)
+    fig.suptitle(f"{title}: {_curves_summary(counts)}", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def _unfinished_label(lap_time_limit_s: float | None) -> str:
+    at = f" (counted as {lap_time_limit_s:g} s)" if lap_time_limit_s is not None else ""
+    return f"a lap did not finish{at}"
+
+
+def _curves_summary(counts: Mapping[str, int]) -> str:
+    """What the curves are: the mean over n seeds, with a band only where n >= 2."""
+    sizes = sorted(set(counts.values()))
+    if not sizes:
+        return "no runs"
+    if len(sizes) == 1:
+        n = sizes[0]
+        return f"mean and 95% band over n={n} seeds" if n >= 2 else "one seed (n=1): no band"
+    return "mean over n seeds (n per method in the legend), 95% band where n ≥ 2"
+
+
+def plot_learning_curves(
+    curves,
+    out: Path,
+    *,
+    reference_lap: float,
+    title: str,
+    speed_limit_ftps: float | None = None,
+    lap_time_limit_s: float | None = None,
+) -> Path:
+    """``learning_curves.png`` of a comparison (:func:`learning_curves_figure`)."""
+    fig = learning_curves_figure(
+        curves,
+        reference_lap=reference_lap,
+        title=title,
+        speed_limit_ftps=speed_limit_ftps,
+        lap_time_limit_s=lap_time_limit_s,
+    )
+    return save_figure(fig, out)
