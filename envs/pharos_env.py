@@ -1,6 +1,7 @@
-"""What both Pharos/R tasks share: the segment, the robot, zombies, laps, filtering, rewards, info.
+"""What every Pharos/R task shares: the segment, the robot, zombies, laps, filtering, rewards, info.
 
-The task classes (``acceleration_task``, ``multilane_task``) only set their defaults and docstrings.
+The task classes (``acceleration_task``, ``multilane_task``, ``street.task`` and the active variants)
+set their defaults and docstrings and add what is theirs (lanes, street rules, perceptual requests).
 Built on highway-env's ``AbstractEnv``: ``Road``/``RoadNetwork``/``StraightLane`` for the segment,
 ``ControlledVehicle`` for the robot, ``IDMVehicle`` for the zombies, ``EnvViewer`` for frames.
 """
@@ -18,6 +19,7 @@ from envs.command_action import RobotCommandAction
 from envs.commands import ACCELERATIONS_FTPS2, decode_command, encode_command
 from envs.config_validation import merged, validated
 from envs.env_config import PharosConfig
+from envs.laps import lap_completed
 from envs.percepts import PerceptObservation, default_discretizer
 from envs.quoting import shown
 from envs.rewards import REWARD_TERMS, delayed_reward_terms, weighted_delayed_reward
@@ -132,6 +134,10 @@ class PharosEnv(AbstractEnv):
     @property
     def accelerations_ftps2(self) -> tuple[float, ...]:
         return ACCELERATIONS_FTPS2
+
+    def lap_completed(self, info: dict) -> bool:
+        """Whether the episode that ended with ``info`` finished its lap (``envs.laps``)."""
+        return lap_completed(info, self.segment_length_ft)
 
     def encode_command(self, acceleration_ftps2: float, lane_change: str = "keep") -> int:
         """Action index for (acceleration in ``ACCELERATIONS_FTPS2``, lane change in ``LANE_CHANGES``)."""

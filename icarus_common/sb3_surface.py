@@ -16,6 +16,9 @@ runs the one step loop (:meth:`SB3Surface.learn`, a template method like SB3's
 
 and optionally ``_check_env(vec_env)`` and ``_record_training(logger)``.
 
+``rollout/lap_time_mean`` is recorded for envs that say when a lap is finished: an env (unwrapped)
+with a ``lap_completed(info) -> bool`` method, as the Pharos/R envs have (``envs.laps``).
+
 Stable-Baselines3 (and torch, which it imports) is imported only when an agent is given an env, a
 logger or callbacks, never by ``import icarus``.
 """
@@ -25,6 +28,7 @@ from __future__ import annotations
 import sys
 import time
 from collections import deque
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -74,19 +78,6 @@ def env_attribute(env: Any, name: str, default: Any = None) -> Any:
         return default
 
 
-def lap_completed(info: dict, segment_length_ft: float | None) -> bool:
-    """Whether an episode's last ``info`` ends a finished lap: the env says so, or the robot is past
-    the segment's end without a crash (a lap-time limit also truncates, but finishes nothing)."""
-    if "lap_completed" in info:
-        return bool(info["lap_completed"])
-    if info.get("crashed", False):
-        return False
-    position = info.get("position_ft")
-    if segment_length_ft is None or position is None:
-        return True
-    return float(position) >= float(segment_length_ft)
-
-
 class SB3Surface:
     """What SB3's ``BaseAlgorithm`` gives its algorithms, for the agents here (module docstring).
 
@@ -114,7 +105,7 @@ class SB3Surface:
         self._custom_logger = False
         self.env = None
         self.n_envs = 1
-        self._segment_length_ft: float | None = None
+        self._lap_completed: Callable[[dict], bool] | None = None
         self._last_obs: np.ndarray | None = None
         self._env_seeded = False
         if env is not None:
@@ -144,7 +135,7 @@ class SB3Surface:
         self._check_env(vec_env)
         self.env = vec_env
         self.n_envs = int(vec_env.num_envs)
-        self._segment_length_ft = env_attribute(vec_env, "segment_length_ft")
+        self._lap_completed = env_attribute(vec_env, "lap_completed")
         if force_reset:
             self._last_obs = None
 
@@ -193,7 +184,7 @@ class SB3Surface:
             episode = info.get("episode")
             if episode is not None:
                 self.ep_info_buffer.append(episode)
-            if done and "lap_time_s" in info and lap_completed(info, self._segment_length_ft):
+            if done and "lap_time_s" in info and self._lap_completed is not None and self._lap_completed(info):
                 self.lap_time_buffer.append(float(info["lap_time_s"]))
 
     # The step loop ----------------------------------------------------------------------------

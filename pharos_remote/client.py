@@ -21,6 +21,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from envs.laps import lap_completed
 from pharos_remote import codec
 from pharos_remote.errors import ProtocolError, RemoteConnectionError, error_for_code
 from pharos_remote.protocol import (
@@ -214,6 +215,10 @@ class RemoteEnv(gym.Env):
 
     def render(self):
         return self._request({"type": "render"}, "render_result")["frame"]
+
+    def lap_completed(self, info: dict) -> bool:
+        """The Pharos/R lap rule (``envs.laps``) on the served env's segment length, when it sent one."""
+        return lap_completed(info, getattr(self, "segment_length_ft", None))
 
     def ping(self) -> None:
         """One round trip (raises if the server is gone)."""

@@ -16,7 +16,7 @@ PACKAGES = ("icarus_common", "icarus", "lab", "envs", "pharos_remote", "baseline
 ALLOWED = {
     "icarus_common": set(),
     "envs": {"icarus_common"},
-    "pharos_remote": {"icarus_common"},
+    "pharos_remote": {"icarus_common", "envs"},  # envs' ids and lap rule, never the env classes
     "icarus": {"icarus_common"},
     "baselines": {"icarus_common", "icarus", "envs"},
     "subsumption": {"icarus_common", "icarus", "envs"},

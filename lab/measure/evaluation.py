@@ -16,9 +16,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from envs.laps import lap_completed
 from icarus_common.atomic import atomic_write
 from icarus_common.errors import UserError
-from icarus_common.sb3_surface import lap_completed
 from lab.run.experiment import ExperimentConfig, load_experiment_config
 from lab.run.run_folder import RunFolder
 

@@ -24,6 +24,7 @@ def test_reaching_the_end_of_the_segment_truncates_and_reset_restarts_the_lap():
     assert truncated
     assert info["position_ft"] == pytest.approx(3540.0)
     assert info["lap_time_s"] == pytest.approx(32.5)
+    assert env.unwrapped.lap_completed(info)  # the lap rule, envs.laps
     obs, info = env.reset()
     assert info["position_ft"] == 0.0 and info["speed_ftps"] == 0.0 and info["lap_time_s"] == 0.0
     assert obs[0] == 0.0
@@ -40,6 +41,7 @@ def test_a_robot_that_never_moves_is_truncated_at_the_lap_time_limit():
         assert truncated == (step == 20), step
     assert info["position_ft"] == 0.0
     assert info["lap_time_s"] == pytest.approx(10.0)
+    assert not env.unwrapped.lap_completed(info)  # the time limit truncates but finishes no lap
 
 
 def test_collision_terminates_and_is_not_a_truncation():
@@ -55,6 +57,7 @@ def test_collision_terminates_and_is_not_a_truncation():
     assert terminated and not truncated
     assert info["crashed"] is True
     assert info["rewards"]["collision"] == 1.0
+    assert not env.unwrapped.lap_completed({**info, "position_ft": 4000.0})  # a crash never finishes a lap
     expected = 0.01 * info["rewards"]["progress"] - 1.0 * info["rewards"]["speed_limit"] - 10.0
     assert reward == pytest.approx(expected)
 

@@ -156,6 +156,16 @@ def test_a_csv_logger_records_rollout_train_and_time(tmp_path, make):
         assert float(last["train/epsilon"]) == 0.1
 
 
+def test_lap_times_are_recorded_only_for_envs_with_a_lap_rule(tmp_path):
+    """FrozenLake has no ``lap_completed``: its episodes are not laps, so no lap time is logged."""
+    model = Icarus(lake(), seed=0)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    model.learn(400, log_interval=1)
+    rows = read_progress(tmp_path)
+    assert rows and "rollout/ep_len_mean" in rows[-1]
+    assert all(row.get("rollout/lap_time_mean", "") == "" for row in rows)
+
+
 def test_verbose_prints_the_logger_table(capsys):
     Icarus(lake(), seed=0, verbose=1).learn(400, log_interval=10)
     out = capsys.readouterr().out
