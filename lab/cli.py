@@ -12,6 +12,7 @@ import errno
 import importlib
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from icarus_common.errors import UserError
 
@@ -24,7 +25,12 @@ COMMANDS: dict[str, str] = {
     "compare": "compare",
     "tune": "tune",
     "serve-env": "serve_env",
+    "configs": "configs",
+    "doctor": "doctor",
 }
+
+#: argument names that take a config file: a shipped config's name works there from any folder
+CONFIG_ARGUMENTS = ("config", "ablation")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -52,6 +58,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not hasattr(args, "func"):
         parser.print_help()
         return 0
+    from lab.commands.doctor import warn_if_foreign
+
+    warn_if_foreign()
+    _use_shipped_configs(args)
     try:
         return int(args.func(args) or 0)
     except UserError as error:
@@ -65,6 +75,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("icarus: interrupted", file=sys.stderr)
         return 130
+
+
+def _use_shipped_configs(args: argparse.Namespace) -> None:
+    """A config argument that is no file here but names a shipped config (``icarus train accel``) becomes that file."""
+    from lab.run.shipped import find_shipped
+
+    for name in CONFIG_ARGUMENTS:
+        value = getattr(args, name, None)
+        if value is None or Path(value).exists():
+            continue
+        shipped = find_shipped(value)
+        if shipped is not None:
+            print(f"icarus: {value}: using the shipped config {shipped}", file=sys.stderr)
+            setattr(args, name, shipped)
 
 
 #: errno values that are the user's to fix (permissions, a read-only or full file system, a size limit)
