@@ -1,4 +1,4 @@
-# Active perception (issue 16, paper section 5 after Whitehead and Ballard 1991): Icarus that learns
+# Active perception (paper section 5 after Whitehead and Ballard 1991): Icarus that learns
 # where to look as well as how to drive, on pharos-multilane-v1's road and traffic with perceptual
 # requests as actions (pharos-multilane-active-v0: 21 commands + 5 lane sensors, up to 3 requests per
 # decision at -0.01 each). Lion-style suppression of inconsistent internal states is on

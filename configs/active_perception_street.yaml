@@ -1,4 +1,4 @@
-# Active perception on the street (issue 16, paper section 5 after Whitehead and Ballard 1991): Icarus
+# Active perception on the street (paper section 5 after Whitehead and Ballard 1991): Icarus
 # that learns where to look as well as how to drive, on pharos-street-v0's generated streets
 # (intersections preset: 3-4 signalised intersections with cross traffic, light traffic queueing at
 # red) with perceptual requests as actions (pharos-street-active-v0: 7 accelerations + the sensors

@@ -1,4 +1,4 @@
-# Every method on the paper's acceleration task: the same env, seeds and budget (issue 5).
+# Every method on the paper's acceleration task: the same env, seeds and budget.
 #   icarus compare configs/compare_accel.yaml
 name: compare_accel
 env:

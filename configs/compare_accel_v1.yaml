@@ -23,7 +23,7 @@ methods:
     experiment: accel_bias.yaml
   dqn:
     experiment: dqn_accel.yaml
-  ppo:                            # a second SB3 family (issue 14): on-policy, SB3's defaults (configs/ppo_accel.yaml)
+  ppo:                            # a second SB3 family: on-policy, SB3's defaults (configs/ppo_accel.yaml)
     experiment: ppo_accel.yaml
   rule_based:
     experiment: rule_based_accel.yaml

@@ -1,4 +1,4 @@
-# Issue 16: passive vs active perception on pharos-multilane-v1's traffic (seeded random traffic, light
+# Active perception: passive vs active perception on pharos-multilane-v1's traffic (seeded random traffic, light
 # preset). Passive Icarus reads every percept at every decision (configs/icarus_multilane.yaml, on
 # pharos-multilane-v1); active Icarus drives pharos-multilane-active-v0 (the same road, traffic, laps
 # and dynamics; requests as actions, up to 3 per decision at -0.01 each) with Lion-style suppression

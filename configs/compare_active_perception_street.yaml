@@ -1,4 +1,4 @@
-# Issue 16 on the street: passive vs active perception on pharos-street-v0's generated streets
+# Active perception on the street: passive vs active perception on pharos-street-v0's generated streets
 # (intersections preset: 3-4 signalised intersections with cross traffic, light traffic queueing at
 # red; every reset draws a new street and traffic from its seed, training and evaluation seeds
 # disjoint, lab/run/seeding.py). Passive Icarus reads every street percept at every decision
@@ -15,7 +15,7 @@ env:
   id: pharos-street-v0
   config: {road: {preset: intersections}}
 budget_timesteps: 30000
-seeds: 10                         # 10 x 30,000 steps x 4 methods, as issue 16 asks (about 25 minutes of one core)
+seeds: 10                         # 10 x 30,000 steps x 4 methods (about 25 minutes of one core)
 first_seed: 0
 evaluation_interval: 1000         # 3 held-out streets every 1,000 steps: the learning curves
 evaluation_episodes: 3

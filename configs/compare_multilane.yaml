@@ -1,4 +1,4 @@
-# Issue #6's experiment: the subsumption stack (both applicability choices for the lane-change
+# The subsumption comparison: the stack (both applicability choices for the lane-change
 # module) against monolithic Icarus on the 21 joint commands (same bins over the union of the
 # stack's percepts), DQN on the 21 commands and the rule-based driver (IDM + MOBIL, the reference
 # for "good driving"). Same env, seeds and budget for all, measured by lab/experiments/comparison.py.

@@ -1,9 +1,9 @@
-# Issue #6's experiment on pharos-multilane-v1: seeded random traffic (light preset, about 12 zombies
+# The subsumption comparison on pharos-multilane-v1: seeded random traffic (light preset, about 12 zombies
 # at 35..60 ft/s on 3 lanes, drawn on every reset) instead of v0's one fixed lap. The subsumption
 # stack (both applicability choices), monolithic Icarus on the 21 joint commands, DQN and the
 # rule-based driver (the reference for good driving, judged per lap on the same held-out lap).
 # Training laps and evaluation laps come from disjoint seed streams (lab/run/seeding.py).
-# The tuned Icarus and DQN (issue 14) run beside the defaults: each tuned by an Optuna study of 8 trials
+# The tuned Icarus and DQN run beside the defaults: each tuned by an Optuna study of 8 trials
 # at this budget (configs/tune_*_multilane_v1.yaml, results/tune/*_multilane_v1/), on seeds 1000.. and
 # laps these runs never see.
 #   python -m lab.cli compare configs/compare_multilane_v1.yaml --out results/compare_multilane_v1

@@ -1,4 +1,4 @@
-# Issue 13's experiment: on held-out generated streets of the intersections preset (3-4 signalised
+# The street comparison: on held-out generated streets of the intersections preset (3-4 signalised
 # intersections with cross traffic, light traffic queueing at red; every reset draws a new street and
 # traffic from its seed, training and evaluation seeds disjoint, lab/run/seeding.py), the street
 # subsumption stack (stop-line module above the acceleration module), monolithic Icarus over the
@@ -10,7 +10,7 @@ env:
   id: pharos-street-v0
   config: {road: {preset: intersections}}
 budget_timesteps: 30000
-seeds: 10                         # as the v1 comparisons (issue 12); about 25 minutes of one core
+seeds: 10                         # as the v1 comparisons; about 25 minutes of one core
 first_seed: 0
 evaluation_interval: 1000         # 3 held-out streets every 1,000 steps: the learning curves
 evaluation_episodes: 3

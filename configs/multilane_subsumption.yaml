@@ -1,4 +1,4 @@
-# The subsumption stack of issue #6 (paper section 5) on the multi-lane task: a lane-change module
+# The subsumption stack (paper section 5) on the multi-lane task: a lane-change module
 # above an acceleration module, each an Icarus learner with its own percepts, channel and reward.
 # This is the default stack (subsumption/stack_config.py) written out; docs/subsumption.md explains it.
 #   icarus train configs/multilane_subsumption.yaml

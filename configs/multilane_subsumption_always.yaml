@@ -1,4 +1,4 @@
-# configs/multilane_subsumption.yaml with the lane-change module applicable always (issue #6: "or always").
+# configs/multilane_subsumption.yaml with the lane-change module applicable always (the paper's "or always").
 # The only difference is that layer's applicability; compare_multilane.yaml measures the choice.
 #   icarus train configs/multilane_subsumption_always.yaml
 base: multilane_subsumption.yaml

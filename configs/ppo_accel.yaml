@@ -1,4 +1,4 @@
-# PPO (stable-baselines3) on the acceleration task: the comparison's second SB3 family (issue 14).
+# PPO (stable-baselines3) on the acceleration task: the comparison's second SB3 family.
 # Agent keys are SB3's PPO keywords; every one left out takes the default of baselines/ppo_config.py
 # (highway-env's published PPO settings for highway-fast-v0 except gamma 0.99, with the reason).
 #   icarus train configs/ppo_accel.yaml

@@ -1,4 +1,4 @@
-# The first settling definition (issue 15: too lenient), kept for comparison: a 5 ft/s band,
+# The first settling definition (too lenient: see docs/results/reproduction.md), kept for comparison: a 5 ft/s band,
 # nothing asked of the run after its 1000 ft stretch. Otherwise configs/reproduce.yaml.
 #   icarus reproduce --config configs/reproduce_lenient.yaml --reanalyse results/reproduce/100 --runs 100 --out DIR
 experiment: accel.yaml

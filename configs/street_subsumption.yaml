@@ -1,4 +1,4 @@
-# The street stack of issue 13 (paper section 5: "intersections with traffic and closely-spaced
+# The street stack (paper section 5: "intersections with traffic and closely-spaced
 # intersections"): a stop-line module (lights and stop signs) and a bend module above the paper's
 # acceleration module, each an Icarus learner with its own percepts, applicability and reward.
 # This is subsumption/street_layers.py's street_stack() for the mixed preset written out (a test

@@ -1,4 +1,4 @@
-# Optuna study of SB3's DQN on the acceleration task (issue 14): the same step budget per trial, the same
+# Optuna study of SB3's DQN on the acceleration task: the same step budget per trial, the same
 # evaluation schedule and the same number of trials as configs/tune_icarus_accel.yaml. Any SB3 DQN keyword
 # of baselines/dqn_config.py can be searched; the ranges bracket highway-env's published settings.
 #   icarus tune configs/tune_dqn_accel.yaml               # -> results/tune/dqn_accel/best.yaml

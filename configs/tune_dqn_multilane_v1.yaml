@@ -1,4 +1,4 @@
-# Optuna study of SB3's DQN on the varied-traffic multi-lane task (issue 14): the same step budget per
+# Optuna study of SB3's DQN on the varied-traffic multi-lane task: the same step budget per
 # trial, the same evaluation schedule and the same number of trials as configs/tune_icarus_multilane_v1.yaml.
 # The ranges are configs/tune_dqn_accel.yaml's, which bracket highway-env's published settings.
 #   icarus tune configs/tune_dqn_multilane_v1.yaml --workers 2   # -> results/tune/dqn_multilane_v1/best.yaml

@@ -1,4 +1,4 @@
-# Optuna study of Icarus on the acceleration task (issue 14): the same step budget per trial, the same
+# Optuna study of Icarus on the acceleration task: the same step budget per trial, the same
 # evaluation schedule and the same number of trials as configs/tune_dqn_accel.yaml, so that neither
 # method of the tuned comparison (results/compare_accel_tuned) got more tuning than the other.
 #   icarus tune configs/tune_icarus_accel.yaml            # -> results/tune/icarus_accel/best.yaml

@@ -1,4 +1,4 @@
-# Optuna study of monolithic Icarus on the varied-traffic multi-lane task (issue 14): the same step
+# Optuna study of monolithic Icarus on the varied-traffic multi-lane task: the same step
 # budget per trial, the same evaluation schedule and the same number of trials as
 # configs/tune_dqn_multilane_v1.yaml, so neither method of results/compare_multilane_v1 got more tuning.
 #   icarus tune configs/tune_icarus_multilane_v1.yaml --workers 2   # -> results/tune/icarus_multilane_v1/best.yaml

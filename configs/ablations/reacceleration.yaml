@@ -1,4 +1,4 @@
-# Issue 15: why is re-acceleration after a reset slow (about 5-9 ft/s^2, the paper says ~15)? Each
+# Why is re-acceleration after a reset slow (about 5-9 ft/s^2, the paper says ~15)? Each
 # row moves one choice the paper leaves open, from configs/reproduce.yaml over configs/accel.yaml.
 #   icarus reproduce --ablation configs/ablations/reacceleration.yaml
 # trains every row whose folder (results/ablations/<row>) has no runs yet, 30 runs per condition,

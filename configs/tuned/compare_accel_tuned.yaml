@@ -1,4 +1,4 @@
-# compare_accel with the tuned methods beside the defaults (issue 14): Icarus and DQN each tuned by an
+# compare_accel with the tuned methods beside the defaults: Icarus and DQN each tuned by an
 # Optuna study of the same number of trials at the same step budget per trial (configs/tune_*_accel.yaml;
 # results/tune/*_accel/), their best.yaml files copied here. Trials trained on seeds 1000.. and were
 # scored on other laps: these comparison seeds and laps were never seen by the tuning.

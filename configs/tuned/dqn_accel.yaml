@@ -1,5 +1,5 @@
 # Tuned dqn for pharos-accel-v0: results/tune/dqn_accel/best.yaml (an Optuna study of 8 trials, configs/tune_dqn_accel.yaml;
-# see the README's "Experiments at scale"), copied here unchanged below this header.
+# see docs/results/tuning.md), copied here unchanged below this header.
 #   icarus train configs/tuned/dqn_accel.yaml
 name: dqn_accel_tuned
 env:

@@ -1,5 +1,5 @@
 # Tuned dqn for pharos-multilane-v1: results/tune/dqn_multilane_v1/best.yaml (an Optuna study of 8 trials, configs/tune_dqn_multilane_v1.yaml;
-# see the README's "Experiments at scale"), copied here unchanged below this header.
+# see docs/results/tuning.md), copied here unchanged below this header.
 #   icarus train configs/tuned/dqn_multilane_v1.yaml
 name: dqn_multilane_v1_tuned
 env:

@@ -1,5 +1,5 @@
 # Tuned icarus for pharos-accel-v0: results/tune/icarus_accel/best.yaml (an Optuna study of 8 trials, configs/tune_icarus_accel.yaml;
-# see the README's "Experiments at scale"), copied here unchanged below this header.
+# see docs/results/tuning.md), copied here unchanged below this header.
 #   icarus train configs/tuned/icarus_accel.yaml
 name: icarus_accel_tuned
 env:

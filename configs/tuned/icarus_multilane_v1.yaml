@@ -1,5 +1,5 @@
 # Tuned monolithic icarus for pharos-multilane-v1: results/tune/icarus_multilane_v1/best.yaml (an Optuna study of 8 trials, configs/tune_icarus_multilane_v1.yaml;
-# see the README's "Experiments at scale"), copied here unchanged below this header.
+# see docs/results/tuning.md), copied here unchanged below this header.
 #   icarus train configs/tuned/icarus_multilane_v1.yaml
 name: icarus_multilane_v1_tuned
 env:
