@@ -29,7 +29,7 @@ from pydantic import Field, model_validator
 
 from icarus_common.errors import ConfigError, UserError, validate_model
 from lab.measure.evaluation import generalisation_gap, good_laps, plot_traffic, traffic_summary
-from lab.measure.plots import plot_learning_curves
+from lab.measure.plots import lap_times_by_traffic, plot_learning_curves
 from lab.measure.statistics import bootstrap_ci, comparison_rliable, rliable_markdown
 from lab.run import seeding
 from lab.run.experiment import (
@@ -301,9 +301,12 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
         title=config.name,
         speed_limit_ftps=speed_limit,
         lap_time_limit_s=lap_limit,
+        tolerance=config.tolerance,
+        reference=config.reference,
     )
     if traffic is not None:
-        plot_traffic(traffic, out / "traffic.png", title=f"{config.name}: held-out laps' traffic")
+        laps = lap_times_by_traffic(results)
+        plot_traffic(traffic, out / "traffic.png", title=f"{config.name}: held-out laps' traffic", laps=laps)
     return summary
 
 

@@ -16,7 +16,6 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from icarus_common.atomic import atomic_write
 from icarus_common.errors import UserError
 from icarus_common.sb3_surface import lap_completed
 from lab.run.experiment import ExperimentConfig, load_experiment_config
@@ -305,7 +304,7 @@ def evaluate_target(
             if readout is not None:
                 videos.append(
                     video.write_gif(
-                        readout.frames, Path(video_dir) / f"episode_{k}.gif", duration_ms=readout.frame_duration_ms
+                        readout.frames, video.video_path(video_dir, k), duration_ms=readout.frame_duration_ms
                     )
                 )
     finally:
@@ -320,11 +319,13 @@ def evaluate_target(
         finally:
             plain.close()
     if video_dir is not None:
-        videos += sorted(Path(video_dir).glob("video-episode-*.mp4"))
+        videos += sorted(Path(video_dir).glob(f"{video.VIDEO_PREFIX}-episode-*.mp4"))
     return {
         "episodes": summaries,
         "seeds": seeds,
-        "held_out": seed is None,
+        # laps never trained on: the final_evaluation stream's, on traffic that varies (on fixed traffic, v0,
+        # every lap is the lap the run trained on)
+        "held_out": seed is None and traffic_summary(traffic) is not None,
         "training_episodes": training,
         "traffic": traffic,
         "training_traffic": training_traffic,
@@ -358,26 +359,14 @@ def load_agent(config: ExperimentConfig, model_path: Path, env):
         raise UserError(f"cannot load {model_path}: not a valid {algorithm.name} save ({error})") from None
 
 
-def plot_traffic(summary: dict[str, Any], path: Path, *, title: str) -> Path:
-    """Histograms of zombies per lap and desired speeds over the evaluated laps (the variety of traffic)."""
-    import matplotlib
+def plot_traffic(
+    summary: dict[str, Any],
+    path: Path,
+    *,
+    title: str,
+    laps: dict[str, list[tuple[int, float | None]]] | None = None,
+) -> Path:
+    """``traffic.png``: the laps' traffic and, with ``laps``, lap time against it (:mod:`lab.measure.plots`)."""
+    from lab.measure.plots import save_figure, traffic_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.2))
-    counts = summary["counts"]
-    left.hist(counts, bins=np.arange(min(counts) - 0.5, max(counts) + 1.5, 1.0), color="tab:blue")
-    left.set_xlabel("zombies in the lap")
-    left.set_ylabel("laps")
-    speeds = summary["desired_speeds_ftps"]
-    if speeds:
-        right.hist(speeds, bins=20, color="tab:orange")
-    right.set_xlabel("zombie desired speed (ft/s)")
-    right.set_ylabel("zombies")
-    fig.suptitle(f"{title} (n = {summary['laps']} laps)")
-    fig.tight_layout()
-    with atomic_write(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(traffic_figure(summary, title=title, laps=laps), path)

@@ -39,6 +39,16 @@ LINE_PX = 16
 TICK_FT = 500.0
 
 
+#: every video of a lap is named ``{VIDEO_PREFIX}-episode-{k}`` (.gif and .mp4): gymnasium's ``RecordVideo``
+#: names its MP4s ``{name_prefix}-episode-{k}``, and the GIFs follow it
+VIDEO_PREFIX = "video"
+
+
+def video_path(video_dir: Path, episode: int, suffix: str = ".gif") -> Path:
+    """Where lap ``episode``'s video goes: ``video-episode-0.gif`` beside ``video-episode-0.mp4``."""
+    return Path(video_dir) / f"{VIDEO_PREFIX}-episode-{episode}{suffix}"
+
+
 def quiet_headless_rendering() -> None:
     """Give SDL (pygame, under highway-env's renderer) a private runtime folder when
     ``XDG_RUNTIME_DIR`` is unset, as in containers and CI: without one SDL prints
@@ -251,5 +261,7 @@ def video_env(env: gym.Env, video_dir: Path, *, speed_up: float = 1.0, mp4: bool
     from gymnasium.wrappers import RecordVideo
 
     fps = max(1, round(readout.metadata["render_fps"]))
-    recorder = RecordVideo(readout, str(video_dir), episode_trigger=lambda _episode: True, name_prefix="video", fps=fps)
+    recorder = RecordVideo(
+        readout, str(video_dir), episode_trigger=lambda _episode: True, name_prefix=VIDEO_PREFIX, fps=fps
+    )
     return recorder, readout

@@ -1,4 +1,4 @@
-"""Issue 11, "Pictures and videos people can read": evaluation videos with a readout, a strip map
+"""Pictures and videos people can read: evaluation videos with a readout, a strip map
 and real-time playback; learning curves and lap-time plots that say what they show."""
 
 import os
@@ -35,14 +35,14 @@ def test_video_is_real_time_with_one_frame_per_decision_and_a_readout_below_the_
     out = capsys.readouterr().out
     assert "videos at real time" in out
     steps = int(out.split("\n")[1].split()[1])  # the episode row: episode, steps, ...
-    gif = Image.open(tmp_path / "v" / "episode_0.gif")
+    gif = Image.open(tmp_path / "v" / "video-episode-0.gif")
     assert gif.n_frames == steps + 1  # every decision is its own frame (none merged as identical)
     assert gif.info["duration"] == 500  # the 0.5 s decision interval: real time
     assert gif.size[1] > 150  # highway-env's 150 px view plus the strip map and the readout
     assert (
         main(["evaluate", str(trained_run), "--episodes", "1", "--video", str(tmp_path / "f"), "--speed-up", "2"]) == 0
     )
-    assert Image.open(tmp_path / "f" / "episode_0.gif").info["duration"] == 250
+    assert Image.open(tmp_path / "f" / "video-episode-0.gif").info["duration"] == 250
     assert "videos at 2x real time" in capsys.readouterr().out
 
 
@@ -156,7 +156,8 @@ def test_learning_curves_say_n_and_draw_no_band_for_one_seed():
     assert "n=1" in fig._suptitle.get_text() and "no band" in fig._suptitle.get_text()
     ax_lap, ax_speed = fig.axes[:2]
     assert not ax_lap.collections and not ax_speed.collections  # no fill_between band
-    assert {t.get_text() for t in ax_lap.get_legend().get_texts()} >= {"icarus (n=1)", "dqn (n=1)"}
+    (legend,) = fig.legends  # one legend for both panels, below them
+    assert {t.get_text() for t in legend.get_texts()} >= {"icarus (n=1)", "dqn (n=1)"}
 
     fig = learning_curves_figure({"icarus": _runs(3)}, reference_lap=60.0, title="t")
     assert "n=3" in fig._suptitle.get_text()

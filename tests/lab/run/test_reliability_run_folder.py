@@ -81,7 +81,7 @@ def leftovers(folder: Path) -> list[str]:
 FULL_DISK_CASES = [
     ("evaluate", lambda run: ["evaluate", str(run), "--episodes", "1"], "evaluation.json"),
     ("evaluate --video", lambda run: ["evaluate", str(run), "--episodes", "1", "--video", str(run / "video")],
-     "video/episode_0.gif"),
+     "video/video-episode-0.gif"),
     ("plot", lambda run: ["plot", str(run)], "speed_vs_distance.png"),
     # a finished run is complete (nothing to write): extending it is what writes
     ("train --resume", lambda run: ["train", "--resume", str(run), "--set", "budget.timesteps=600", "--no-progress"],

@@ -166,7 +166,7 @@ def test_evaluate_video_writes_gifs(tmp_path):
     run = tmp_path / "run"
     assert main(["train", str(config_file(tmp_path, steps=200)), "--out", str(run), "--no-progress"]) == 0
     assert main(["evaluate", str(run), "--episodes", "1", "--video", str(tmp_path / "video")]) == 0
-    gif = Image.open(tmp_path / "video" / "episode_0.gif")
+    gif = Image.open(tmp_path / "video" / "video-episode-0.gif")
     assert gif.n_frames > 10
     frame = np.asarray(gif.convert("RGB"))
     assert frame.std() > 10  # a real frame, not a blank one
