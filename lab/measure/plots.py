@@ -105,7 +105,7 @@ def run_figure(columns: Mapping[str, np.ndarray], facts: Mapping[str, Any]) -> F
 
 
 def _run_title(facts: Mapping[str, Any], columns: Mapping[str, np.ndarray], events: Mapping[str, Any], settling) -> str:
-    who = f"{facts.get('algorithm') or 'agent'} on {facts.get('env_id') or 'its env'}, seed {facts.get('seed')}"
+    who = _who(facts)
     laps = len(np.unique(np.asarray(columns["lap"]))) if len(columns["lap"]) else 0
     steps = len(columns["lap"])
     line = f"{who}: speed against distance while learning ({steps:,} steps, {laps} laps"
@@ -122,6 +122,11 @@ def _run_title(facts: Mapping[str, Any], columns: Mapping[str, np.ndarray], even
             else f"\ndid not settle at {at} within {distance:,.0f} ft"
         )
     return line
+
+
+def _who(facts: Mapping[str, Any]) -> str:
+    """``icarus on pharos-accel-v0, seed 3``: who made the run a figure shows."""
+    return f"{facts.get('algorithm') or 'agent'} on {facts.get('env_id') or 'its env'}, seed {facts.get('seed')}"
 
 
 def lap_events(columns: Mapping[str, np.ndarray]) -> dict[str, Any]:
@@ -389,7 +394,7 @@ def lap_times_figure(
     reference_lap_s: float | None = None,
 ) -> Figure:
     """Lap time against lap number; laps that did not finish as crosses at their length so far."""
-    fig = Figure(figsize=(8, 3.2))
+    fig = Figure(figsize=(8, 3.8))
     ax = fig.add_subplot()
     lap = np.array([row["lap"] for row in table], dtype=float)
     seconds = np.array([row["steps"] for row in table], dtype=float) * decision_interval_s
@@ -400,7 +405,7 @@ def lap_times_figure(
         if mask.any():
             ax.plot(lap[mask], seconds[mask], linestyle="none", marker="x", color=color, label=f"{end} (time so far)")
     if reference_lap_s is not None:
-        ax.axhline(reference_lap_s, color="tab:red", linestyle="--", linewidth=0.8, label="segment at the speed limit")
+        ax.axhline(reference_lap_s, color="0.45", linestyle="-.", linewidth=1.0, label="segment at the speed limit")
     from matplotlib.ticker import MaxNLocator
 
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
@@ -409,7 +414,7 @@ def lap_times_figure(
     ax.set_ylim(bottom=0)
     ax.set_title(title, fontsize=9)
     ax.grid(True, linewidth=0.3, alpha=0.5)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3, frameon=False)
     fig.tight_layout()
     return fig
 
@@ -418,7 +423,7 @@ def plot_lap_times(run_dir: Path, out: Path | None = None) -> Path:
     """Write the lap-time-per-lap figure of a run folder (``lap_times.png``); returns its path."""
     run = RunFolder(run_dir)
     columns = read_trajectory(run.trajectory)
-    facts = env_facts_of_run(run.path)
+    facts = run_facts(run.path)
     table = lap_table(columns, facts["segment_length_ft"])
     finished = sum(row["end"] == "finished" for row in table)
     reference = None
@@ -427,7 +432,7 @@ def plot_lap_times(run_dir: Path, out: Path | None = None) -> Path:
     fig = lap_times_figure(
         table,
         decision_interval_s=facts["decision_interval_s"] or 1.0,
-        title=f"{run.path.name}: lap time per lap ({finished} of {len(table)} laps finished)",
+        title=f"{_who(facts)}: lap time per lap while learning ({finished} of {len(table)} laps finished)",
         reference_lap_s=reference,
     )
     return save_figure(fig, out or run.lap_plot)
