@@ -5,12 +5,14 @@ user-facing text speaks the development history's vocabulary.
 """
 
 import re
+import shlex
+import shutil
 from pathlib import Path
 
 import pytest
 
 from envs import ENV_IDS
-from lab.cli import COMMANDS, build_parser
+from lab.cli import COMMANDS, build_parser, main
 from lab.run.algorithms import REGISTRY
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,10 +77,25 @@ def test_the_quick_start_python_block_runs_with_a_small_budget(tmp_path, monkeyp
     assert re.fullmatch(r"lap time \d+\.\d s, crashed: (True|False)\n", capsys.readouterr().out)
 
 
-def test_the_quick_start_cli_path_trains_evaluates_and_plots():
-    commands = re.findall(r"^icarus (\w[\w-]*)", section("Quick start"), flags=re.M)
-    assert commands[:3] == ["train", "evaluate", "plot"]
-    assert "--video" in section("Quick start")
+def test_the_quick_start_cli_path_trains_evaluates_and_plots(tmp_path, monkeypatch, capsys):
+    """The quick start's commands as written (train on a 2-lap budget), from a folder holding the configs."""
+    (block,) = re.findall(r"```bash\n(.*?)```", section("Quick start"), flags=re.S)
+    lines = [shlex.split(line.split("#")[0]) for line in block.splitlines() if line.strip()]
+    assert [words[:2] for words in lines] == [
+        ["icarus", "train"],
+        ["icarus", "evaluate"],
+        ["icarus", "plot"],
+        ["icarus", "compare"],
+    ]
+    assert "--video" in lines[1]
+    monkeypatch.chdir(tmp_path)
+    shutil.copytree(ROOT / "configs", tmp_path / "configs")
+    assert main([*lines[0][1:], "--set", "budget.laps=2", "--no-progress"]) == 0
+    assert main(lines[1][1:]) == 0
+    assert main(lines[2][1:]) == 0
+    assert sorted(p.name for p in (tmp_path / "videos").iterdir()) == [f"video-episode-{k}.gif" for k in range(3)]
+    assert (tmp_path / "runs" / "accel-0" / "speed_vs_distance.png").is_file()
+    build_parser().parse_args(lines[3][1:])  # the comparison's options exist (not run here: minutes)
 
 
 def test_the_environment_table_lists_every_registered_id():
