@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import site
 import subprocess
 import sys
@@ -134,8 +135,11 @@ def test_wheel_install_finds_the_configs_from_any_folder(tmp_path):
     """Build the wheel, install it (no editable path, no checkout on sys.path) into a venv and run from tmp."""
     wheels = tmp_path / "wheels"
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    source = tmp_path / "source"  # setuptools writes build/ and *.egg-info beside pyproject.toml: not in the checkout
+    skip = shutil.ignore_patterns(".*", "build", "runs", "results", "*.egg-info", "__pycache__")
+    shutil.copytree(ROOT, source, ignore=skip)
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-w", str(wheels), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-w", str(wheels), str(source)],
         check=True,
         capture_output=True,
         env=env,
