@@ -59,8 +59,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 0
     from lab.commands.doctor import warn_if_foreign
+    from lab.measure.headless import quiet_headless_rendering
 
     warn_if_foreign()
+    quiet_headless_rendering()  # before any command draws a frame (evaluate --video, serve-env)
     _use_shipped_configs(args)
     try:
         return int(args.func(args) or 0)

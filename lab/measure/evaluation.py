@@ -287,8 +287,9 @@ def evaluate_target(
     readout = None
     if video_dir is not None:
         from lab.measure import video
+        from lab.measure.headless import quiet_headless_rendering
 
-        video.quiet_headless_rendering()
+        quiet_headless_rendering()  # also for library callers, not only the CLI
     env = config.make_env(render_mode="rgb_array" if video_dir else None)
     videos: list[Path] = []
     traffic: list = []

@@ -18,11 +18,7 @@ is an optional extra, ``pip install icarus-rl[video]``).
 
 from __future__ import annotations
 
-import atexit
 import importlib.util
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -47,19 +43,6 @@ VIDEO_PREFIX = "video"
 def video_path(video_dir: Path, episode: int, suffix: str = ".gif") -> Path:
     """Where lap ``episode``'s video goes: ``video-episode-0.gif`` beside ``video-episode-0.mp4``."""
     return Path(video_dir) / f"{VIDEO_PREFIX}-episode-{episode}{suffix}"
-
-
-def quiet_headless_rendering() -> None:
-    """Give SDL (pygame, under highway-env's renderer) a private runtime folder when
-    ``XDG_RUNTIME_DIR`` is unset, as in containers and CI: without one SDL prints
-    "error: XDG_RUNTIME_DIR is invalid or not set in the environment" on the first frame.
-    The offscreen renderer itself is untouched (no ``SDL_VIDEODRIVER=dummy``)."""
-    current = os.environ.get("XDG_RUNTIME_DIR")
-    if current and os.path.isdir(current):
-        return
-    folder = tempfile.mkdtemp(prefix="icarus-xdg-")  # mode 0700, as the XDG spec asks
-    os.environ["XDG_RUNTIME_DIR"] = folder
-    atexit.register(shutil.rmtree, folder, ignore_errors=True)
 
 
 def mp4_available() -> bool:

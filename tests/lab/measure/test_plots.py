@@ -255,3 +255,25 @@ def test_plot_run_uses_the_run_config_for_the_title(tmp_path):
         False,
     )
     assert facts["accelerations_ftps2"] == ACCEL_FACTS["accelerations_ftps2"] and facts["lanes_count"] == 1
+
+
+def test_every_command_gives_sdl_a_runtime_folder_so_rendering_prints_nothing(tmp_path):
+    """`icarus serve-env` renders for its clients: any command, not only evaluate --video, sets one up."""
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import os, gymnasium as gym, envs\n"
+        "from lab.cli import main\n"
+        "assert main(['configs', 'path', 'accel']) == 0\n"
+        "folder = os.environ['XDG_RUNTIME_DIR']\n"
+        "assert os.path.isdir(folder) and os.stat(folder).st_mode & 0o777 == 0o700\n"
+        "env = gym.make('pharos-street-v0', render_mode='rgb_array')\n"
+        "env.reset(seed=0)\n"
+        "assert env.render().shape == (150, 600, 3)\n"
+    )
+    environ = {k: v for k, v in os.environ.items() if k not in ("XDG_RUNTIME_DIR", "SDL_VIDEODRIVER")}
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=environ, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "XDG_RUNTIME_DIR" not in proc.stderr
