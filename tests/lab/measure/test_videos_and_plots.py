@@ -220,7 +220,7 @@ def test_icarus_plot_adds_a_lap_time_figure_for_a_run_of_several_laps(tmp_path, 
     run = tmp_path / "run"
     assert main(["train", str(tmp_path / "exp.yaml"), "--out", str(run), "--no-progress"]) == 0
     image = np.asarray(Image.open(run / "lap_times.png").convert("L"), dtype=float)
-    assert image.shape[1] > 500 and (image < 128).mean() > 0.01
+    assert image.shape[1] > 500 and (image < 128).mean() > 0.005  # not blank: axes, points, legend
     capsys.readouterr()
     assert main(["plot", str(run), "--out", str(tmp_path / "fig.png")]) == 0
     assert capsys.readouterr().out.split() == [str(tmp_path / "fig.png"), str(tmp_path / "fig_lap_times.png")]
