@@ -18,11 +18,7 @@ is an optional extra, ``pip install icarus-rl[video]``).
 
 from __future__ import annotations
 
-import atexit
 import importlib.util
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -39,17 +35,14 @@ LINE_PX = 16
 TICK_FT = 500.0
 
 
-def quiet_headless_rendering() -> None:
-    """Give SDL (pygame, under highway-env's renderer) a private runtime folder when
-    ``XDG_RUNTIME_DIR`` is unset, as in containers and CI: without one SDL prints
-    "error: XDG_RUNTIME_DIR is invalid or not set in the environment" on the first frame.
-    The offscreen renderer itself is untouched (no ``SDL_VIDEODRIVER=dummy``)."""
-    current = os.environ.get("XDG_RUNTIME_DIR")
-    if current and os.path.isdir(current):
-        return
-    folder = tempfile.mkdtemp(prefix="icarus-xdg-")  # mode 0700, as the XDG spec asks
-    os.environ["XDG_RUNTIME_DIR"] = folder
-    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+#: every video of a lap is named ``{VIDEO_PREFIX}-episode-{k}`` (.gif and .mp4): gymnasium's ``RecordVideo``
+#: names its MP4s ``{name_prefix}-episode-{k}``, and the GIFs follow it
+VIDEO_PREFIX = "video"
+
+
+def video_path(video_dir: Path, episode: int, suffix: str = ".gif") -> Path:
+    """Where lap ``episode``'s video goes: ``video-episode-0.gif`` beside ``video-episode-0.mp4``."""
+    return Path(video_dir) / f"{VIDEO_PREFIX}-episode-{episode}{suffix}"
 
 
 def mp4_available() -> bool:
@@ -251,5 +244,7 @@ def video_env(env: gym.Env, video_dir: Path, *, speed_up: float = 1.0, mp4: bool
     from gymnasium.wrappers import RecordVideo
 
     fps = max(1, round(readout.metadata["render_fps"]))
-    recorder = RecordVideo(readout, str(video_dir), episode_trigger=lambda _episode: True, name_prefix="video", fps=fps)
+    recorder = RecordVideo(
+        readout, str(video_dir), episode_trigger=lambda _episode: True, name_prefix=VIDEO_PREFIX, fps=fps
+    )
     return recorder, readout
