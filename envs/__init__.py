@@ -20,11 +20,14 @@ ENV_IDS = {
     "pharos-multilane-v0": "envs.multilane_task:PharosMultilaneEnv",
     "pharos-accel-v1": "envs.acceleration_task:PharosAccelV1Env",
     "pharos-multilane-v1": "envs.multilane_task:PharosMultilaneV1Env",
-    "pharos-street-v0": "envs.street.task:PharosStreetEnv",
-    "pharos-remote-v0": "pharos_remote.client:RemoteEnv",
     "pharos-multilane-active-v0": "envs.active_perception:PharosMultilaneActiveEnv",
+    "pharos-street-v0": "envs.street.task:PharosStreetEnv",
     "pharos-street-active-v0": "envs.street.active:PharosStreetActiveEnv",
+    "pharos-remote-v0": "pharos_remote.client:RemoteEnv",
 }
+"""The one table of env ids: id -> entry point. The docs' config table (``tools.config_table``) has a
+column for every id here whose env class has a ``config_model`` (the remote env's config is the
+served env's)."""
 
 for _env_id, _entry_point in ENV_IDS.items():
     if _env_id not in registry:

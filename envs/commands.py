@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from envs.quoting import shown
+from icarus_common.errors import short_repr
+
 
 ACCELERATIONS_FTPS2: tuple[float, ...] = (-20.0, -10.0, -5.0, 0.0, 5.0, 10.0, 20.0)
 """Paper section 3: decelerate at 20, 10 or 5 ft/s^2, no acceleration, accelerate at 5, 10 or 20 ft/s^2.
@@ -44,8 +45,8 @@ def decode_command(action: object, lateral: bool = True) -> tuple[float, str]:
     try:
         index = int(action)  # accepts numpy integers and 0-d arrays, as SB3 passes them
     except (TypeError, ValueError, OverflowError):  # OverflowError: int(inf)
-        raise ValueError(f"action must be an integer in [0, {n - 1}], got {shown(action)}") from None
+        raise ValueError(f"action must be an integer in [0, {n - 1}], got {short_repr(action)}") from None
     if index != action or not 0 <= index < n:
-        raise ValueError(f"action must be an integer in [0, {n - 1}], got {shown(action)}")
+        raise ValueError(f"action must be an integer in [0, {n - 1}], got {short_repr(action)}")
     lane, acc = divmod(index, len(ACCELERATIONS_FTPS2))
     return ACCELERATIONS_FTPS2[acc], LANE_CHANGES[lane]

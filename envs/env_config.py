@@ -13,26 +13,14 @@ the paper's section 3, "paper silent, chosen here", or highway-env's own default
 
 from __future__ import annotations
 
-import math
 from typing import Annotated, ClassVar, Literal
 
-import numpy as np
-from pydantic import (
-    BaseModel,
-    BeforeValidator,
-    ConfigDict,
-    Field,
-    StrictBool,
-    StrictFloat,
-    StrictInt,
-    StrictStr,
-    model_validator,
-)
-from pydantic_core import PydanticCustomError
+from pydantic import Field, StrictBool, StrictStr, model_validator
 
 from envs.percepts import MAX_SPEED_FTPS, MULTILANE_PERCEPTS, SINGLE_LANE_PERCEPTS, check_percept_names
-from envs.quoting import shown
 from envs.sensors import ROAD_SENSORS, SENSOR_PERCEPTS
+from envs.traffic import CAR_LENGTH_FT, FT_PER_MILE, TRAFFIC_PRESETS, most_zombies
+from icarus_common.errors import ConfigError, Integer, Real, StrictModel, short_repr
 
 MIN_ZOMBIE_START_FT = 20.0
 """Zombies start at least this far from the robot's start (a car is 16.4 ft long)."""
@@ -50,45 +38,28 @@ under about 2 s: 1000 zombies at one frame per decision, 631 at the default 5 fr
 
 MAX_LANES = 8
 
+MAX_REWARD_WEIGHT = 1e6
+"""Largest magnitude of a reward weight. A step covers at most 131 ft/s x 1000 s = 131,000 ft (and as
+many seconds), so a step's reward stays below ~1e11, far inside float32 (SB3's buffers: 3.4e38)
+and float64; 1e308 made the reward infinite."""
 
-def _plain_number(value: object) -> object:
-    """numpy scalars as Python numbers; NaN, infinities and ints beyond float range refused."""
-    if isinstance(value, (bool, np.bool_)):  # never a number here (strict float takes np.bool_)
-        raise PydanticCustomError("bool_type_is_not_a_number", "Input should be a number, not a bool")
-    if isinstance(value, np.integer):
-        value = int(value)
-    elif isinstance(value, np.floating):
-        value = float(value)
-    if isinstance(value, (int, float)):
-        try:
-            finite = math.isfinite(value)
-        except OverflowError:  # an int too large for a float
-            finite = False
-        if not finite:
-            raise PydanticCustomError("finite_number", "Input should be a finite number")
-    return value
+MIN_SPEED_LIMIT_FTPS = 5 * 5280 / 3600
+"""Lowest speed limit: 5 mph (7.33 ft/s), the lowest posted in practice (parking lots, shared streets);
+a limit of 1e-300 ft/s was accepted and made every move a violation."""
 
 
-def _plain_integer(value: object) -> object:
-    return int(value) if isinstance(value, np.integer) else value
-
-
-Number = Annotated[StrictInt | StrictFloat, BeforeValidator(_plain_number)]
-"""A finite int or float (numpy scalars accepted, bool and strings refused); kept as given, so
-the config dict reads as the user wrote it and arithmetic on it is exactly the pre-model code's."""
-
-Integer = Annotated[StrictInt, BeforeValidator(_plain_integer)]
-"""An int (numpy integers accepted; bool and 2.0 refused)."""
+Number = Real
+"""A finite int or float, kept as given (icarus_common.errors.Real), so the config dict reads as the
+user wrote it and arithmetic on it is exactly the pre-model code's."""
 
 SpeedFtps = Annotated[Number, Field(gt=0, le=MAX_SPEED_FTPS)]
 """A speed in ft/s up to highway-env's Vehicle.MAX_SPEED (no vehicle drives faster)."""
 
+SpeedLimitFtps = Annotated[Number, Field(ge=MIN_SPEED_LIMIT_FTPS, le=MAX_SPEED_FTPS)]
+"""A posted speed limit in ft/s: 5 mph (MIN_SPEED_LIMIT_FTPS) up to highway-env's Vehicle.MAX_SPEED."""
 
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
-
-class ZombiesConfig(_Section):
+class ZombiesConfig(StrictModel):
     """Zombie traffic: highway-env IDM cars, placed round robin from the rightmost lane, that wrap
     from the end of the segment to its start. Paper silent on all of it (chosen here)."""
 
@@ -102,11 +73,15 @@ class ZombiesConfig(_Section):
     first_position_ft: Number = Field(
         400.0,
         ge=MIN_ZOMBIE_START_FT,
+        le=MAX_SEGMENT_FT,
         description="start of zombie 0, ft ahead of the robot's start (at least 20 ft: a car is 16.4 ft "
         "long); every zombie must start on the segment. Chosen here",
     )
     spacing_ft: Number = Field(
-        1000.0, ge=MIN_ZOMBIE_START_FT, description="zombie i starts at first + i x spacing ft. Chosen here"
+        1000.0,
+        ge=MIN_ZOMBIE_START_FT,
+        le=MAX_SEGMENT_FT,
+        description="zombie i starts at first + i x spacing ft. Chosen here",
     )
     desired_speeds_ftps: list[SpeedFtps] = Field(
         [80.0],
@@ -118,25 +93,20 @@ class ZombiesConfig(_Section):
     position_jitter_ft: Number = Field(
         0.0,
         ge=0,
+        le=MAX_SEGMENT_FT,
         description="uniform +- jitter of each start position, drawn from the env's seed; every "
         "jittered zombie must start 20 ft or more ahead and on the segment. Chosen here",
     )
     speed_jitter_ftps: Number = Field(
-        0.0, ge=0, description="uniform +- jitter of each desired speed (the result at least 1 ft/s). Chosen here"
+        0.0,
+        ge=0,
+        le=MAX_SPEED_FTPS,
+        description="uniform +- jitter of each desired speed (the result at least 1 ft/s and at most highway-env's "
+        "Vehicle.MAX_SPEED). Chosen here",
     )
 
 
-CAR_LENGTH_FT = 5.0 / 0.3048
-"""highway-env's ``Vehicle.LENGTH`` (5 m) in feet."""
-
-TRAFFIC_PRESETS: dict[str, float] = {"light": 6.0, "medium": 12.0, "heavy": 20.0}
-"""Densities of ``traffic.preset``, vehicles per mile per lane: the middles of the Highway Capacity
-Manual's (HCM 6th ed., exhibit 12-15) levels of service A (<= 11 pc/mi/ln, free flow), B (11-18) and
-C (18-26, stable flow): traffic a driver can still pass. Denser levels (D, E: up to 45 pc/mi/ln) are
-reachable with ``traffic.density_vpmpl``."""
-
-
-class TrafficConfig(_Section):
+class TrafficConfig(StrictModel):
     """Seeded random traffic, drawn on every ``reset()`` from the env's ``np_random`` (envs/traffic.py).
 
     The number of zombies is ``count`` if given, else a Poisson draw with mean density x lanes x the
@@ -155,12 +125,14 @@ class TrafficConfig(_Section):
     count: Integer | None = Field(
         None,
         ge=0,
+        le=1000,
         description="exact zombies per lap (before presence_probability); beats density_vpmpl and preset. "
         "At most what fits in the lanes at min_gap_ft",
     )
     density_vpmpl: Number | None = Field(
         None,
         gt=0,
+        le=FT_PER_MILE / (1 + CAR_LENGTH_FT),
         description="mean vehicles per mile per lane (a Poisson count per lap); beats preset. At most the jam "
         "density 5280 / (min_gap_ft + 16.4 ft car)",
     )
@@ -170,10 +142,13 @@ class TrafficConfig(_Section):
     first_position_ft: Number = Field(
         100.0,
         ge=MIN_ZOMBIE_START_FT,
+        le=MAX_SEGMENT_FT,
         description="placement region start, ft ahead of the robot's start (at least 20 ft). Chosen here",
     )
     last_position_ft: Number | None = Field(
         None,
+        ge=MIN_ZOMBIE_START_FT,
+        le=MAX_SEGMENT_FT,
         description="placement region end (a zombie's centre); null: the segment's end minus a car length. Chosen here",
     )
     min_gap_ft: Number = Field(
@@ -210,13 +185,11 @@ class TrafficConfig(_Section):
         for key in ("desired_speed_ftps", "politeness", "time_headway_s"):
             low, high = getattr(self, key)
             if low > high:
-                raise ValueError(
-                    f"config key 'traffic.{key}' must be [low, high] with low <= high, got [{low}, {high}]"
-                )
+                raise ConfigError(key=key, message=f"must be [low, high] with low <= high, got [{low}, {high}]")
         return self
 
 
-class PharosConfig(_Section):
+class PharosConfig(StrictModel):
     """The keys both Pharos/R tasks share (the base env's defaults: no traffic)."""
 
     ALLOWED_PERCEPTS: ClassVar[tuple[str, ...]] = SINGLE_LANE_PERCEPTS
@@ -243,9 +216,7 @@ class PharosConfig(_Section):
         description="length of the road segment; a lap ends at its end. Paper section 3: 3500 ft; at most "
         "1e6 ft, more than a lap can cover (3600 s at 131 ft/s is 472,000 ft)",
     )
-    speed_limit_ftps: Number = Field(
-        66.0, gt=0, le=MAX_SPEED_FTPS, description="the speed limit. Paper section 3: 66 ft/s"
-    )
+    speed_limit_ftps: SpeedLimitFtps = Field(66.0, description="the speed limit. Paper section 3: 66 ft/s")
     top_speed_ftps: Number = Field(
         120.0,
         gt=0,
@@ -278,26 +249,36 @@ class PharosConfig(_Section):
         "traffic (the v0 tasks)",
     )
     progress_reward: Number = Field(
-        0.01, ge=0, description="reward per ft advanced. Paper silent, chosen here (docs/environment.md: why)"
+        0.01,
+        ge=0,
+        le=MAX_REWARD_WEIGHT,
+        description="reward per ft advanced. Paper silent, chosen here (docs/environment.md: why)",
     )
     speed_limit_reward: Number = Field(
-        -2.0, le=0, description="reward per second above the limit. Paper silent, chosen here"
+        -2.0, ge=-MAX_REWARD_WEIGHT, le=0, description="reward per second above the limit. Paper silent, chosen here"
     )
-    collision_reward: Number = Field(-10.0, le=0, description="reward for a collision. Paper silent, chosen here")
+    collision_reward: Number = Field(
+        -10.0, ge=-MAX_REWARD_WEIGHT, le=0, description="reward for a collision. Paper silent, chosen here"
+    )
     time_reward: Number = Field(
         0.0,
+        ge=-MAX_REWARD_WEIGHT,
         le=0,
         description="reward per second of lap time, so a faster clean lap has a higher return (v1 tasks: -0.02; "
         "docs/environment.md: why). 0 on v0: its results were made without it",
     )
     longitudinal_filter_reward: Number = Field(
         -1.0,
+        ge=-MAX_REWARD_WEIGHT,
         le=0,
         description="immediate reward of a filtered acceleration (braking at a standstill). "
         "Paper section 2 (computed in the command filter); value chosen here",
     )
     lateral_filter_reward: Number = Field(
-        -1.0, le=0, description="immediate reward of a filtered lane change (multi-lane only); value chosen here"
+        -1.0,
+        ge=-MAX_REWARD_WEIGHT,
+        le=0,
+        description="immediate reward of a filtered lane change (multi-lane only); value chosen here",
     )
     screen_width: Integer = Field(
         600,
@@ -340,21 +321,24 @@ class PharosConfig(_Section):
         """Checks across keys, each message naming the key to change."""
         frames = self.simulation_frequency / self.policy_frequency
         if abs(frames - round(frames)) > 1e-9 or round(frames) < 1:
-            raise ValueError(
-                f"config key 'policy_frequency' ({self.policy_frequency}) must divide "
-                f"'simulation_frequency' ({self.simulation_frequency}) a whole number of times"
+            raise ConfigError(
+                key="policy_frequency",
+                message=f"({self.policy_frequency}) must divide "
+                f"'simulation_frequency' ({self.simulation_frequency}) a whole number of times",
             )
         frames = round(frames)
         if frames > MAX_FRAMES_PER_DECISION:
-            raise ValueError(
-                f"config key 'policy_frequency' ({self.policy_frequency}) gives {frames} physics frames per "
+            raise ConfigError(
+                key="policy_frequency",
+                message=f"({self.policy_frequency}) gives {frames} physics frames per "
                 f"decision at 'simulation_frequency' ({self.simulation_frequency}); at most "
-                f"{MAX_FRAMES_PER_DECISION} keep one step short"
+                f"{MAX_FRAMES_PER_DECISION} keep one step short",
             )
         if self.top_speed_ftps <= self.speed_limit_ftps:
-            raise ValueError(
-                f"config key 'top_speed_ftps' ({self.top_speed_ftps}) must be above "
-                f"'speed_limit_ftps' ({self.speed_limit_ftps}): the robot can break the limit"
+            raise ConfigError(
+                key="top_speed_ftps",
+                message=f"({self.top_speed_ftps}) must be above "
+                f"'speed_limit_ftps' ({self.speed_limit_ftps}): the robot can break the limit",
             )
         if self.percepts is not None:  # None: the task derives them (pharos-street-v0, from its road)
             check_percept_names(self.percepts, self.ALLOWED_PERCEPTS)
@@ -363,35 +347,37 @@ class PharosConfig(_Section):
         vehicles = z.count + 1
         vehicles_key = "zombies.count"
         if self.traffic is not None:
-            from envs.traffic import most_zombies
-
             if z.count:
-                raise ValueError(
-                    f"config key 'zombies.count' ({z.count}) must be 0 when 'traffic' is set: the traffic section "
-                    "places the zombies (set traffic to null for the fixed zombies.* traffic)"
+                raise ConfigError(
+                    key="zombies.count",
+                    message=f"({z.count}) must be 0 when 'traffic' is set: the traffic section "
+                    "places the zombies (set traffic to null for the fixed zombies.* traffic)",
                 )
             vehicles = most_zombies(self.traffic, self.segment_length_ft, lanes) + 1
             vehicles_key = "traffic.count" if self.traffic.count is not None else "traffic.density_vpmpl"
         if z.count:
             if z.first_position_ft - z.position_jitter_ft < MIN_ZOMBIE_START_FT:
-                raise ValueError(
-                    f"config key 'zombies.position_jitter_ft' ({z.position_jitter_ft}) could put the "
-                    f"first zombie closer than {MIN_ZOMBIE_START_FT:g} ft to the robot's start"
+                raise ConfigError(
+                    key="zombies.position_jitter_ft",
+                    message=f"({z.position_jitter_ft}) could put the "
+                    f"first zombie closer than {MIN_ZOMBIE_START_FT:g} ft to the robot's start",
                 )
             last = z.first_position_ft + (z.count - 1) * z.spacing_ft + z.position_jitter_ft
             if last >= self.segment_length_ft:
-                raise ValueError(
-                    f"config key 'zombies.spacing_ft': {z.count} zombies from "
+                raise ConfigError(
+                    key="zombies.spacing_ft",
+                    message=f"{z.count} zombies from "
                     f"{z.first_position_ft:g} ft every {z.spacing_ft:g} ft reach {last:g} ft, "
-                    f"beyond the {self.segment_length_ft:g} ft segment"
+                    f"beyond the {self.segment_length_ft:g} ft segment",
                 )
         pair_frames = vehicles * (vehicles - 1) // 2 * frames
         up_to = "" if self.traffic is None else "up to "
         if pair_frames > MAX_PAIR_FRAMES_PER_DECISION:
-            raise ValueError(
-                f"config key '{vehicles_key}': {up_to}{vehicles - 1} zombies at {frames} physics frames per decision "
+            raise ConfigError(
+                key=vehicles_key,
+                message=f"{up_to}{vehicles - 1} zombies at {frames} physics frames per decision "
                 f"make {pair_frames:,} vehicle-pair updates per step, more than {MAX_PAIR_FRAMES_PER_DECISION:,} "
-                "(about 2 s); use fewer zombies or fewer frames per decision"
+                "(about 2 s); use fewer zombies or fewer frames per decision",
             )
         return self
 
@@ -432,16 +418,15 @@ class MultilaneConfig(PharosConfig):
         3, ge=1, le=MAX_LANES, description="parallel lanes, 0 = leftmost. Paper silent, chosen here"
     )
     initial_lane: Integer | None = Field(
-        None, ge=0, description="the robot's start lane, below lanes_count; None: the rightmost. Chosen here"
+        None, ge=0, le=MAX_LANES - 1, description="the robot's start lane, below lanes_count; None: the rightmost. Chosen here"
     )
 
     @model_validator(mode="after")
     def _lane_exists(self) -> MultilaneConfig:
         lane = self.initial_lane
         if lane is not None and lane >= self.lanes_count:
-            raise ValueError(
-                f"config key 'initial_lane' must be in 0..{self.lanes_count - 1} "
-                f"(lanes_count is {self.lanes_count}), got {shown(lane)}"
+            raise ConfigError(
+                key="initial_lane", message=f"({short_repr(lane)}) must be below lanes_count ({self.lanes_count})"
             )
         return self
 
@@ -469,7 +454,9 @@ class AccelV1Config(AccelConfig):
         description="v1: in half of the laps one leader, placed uniformly 200..1500 ft ahead, at a desired "
         "speed uniform in 30..60 ft/s (below the limit: car following matters); the other half an empty road",
     )
-    time_reward: Number = Field(V1_TIME_REWARD, le=0, description="reward per second of lap time (V1_TIME_REWARD)")
+    time_reward: Number = Field(
+        V1_TIME_REWARD, ge=-MAX_REWARD_WEIGHT, le=0, description="reward per second of lap time (V1_TIME_REWARD)"
+    )
 
 
 class MultilaneV1Config(MultilaneConfig):
@@ -481,10 +468,12 @@ class MultilaneV1Config(MultilaneConfig):
         description="v1: light traffic (6 vehicles/mile/lane, a Poisson count: about 12 zombies on 3 lanes of "
         "3500 ft, twice v0's six), desired speeds uniform in 35..60 ft/s",
     )
-    time_reward: Number = Field(V1_TIME_REWARD, le=0, description="reward per second of lap time (V1_TIME_REWARD)")
+    time_reward: Number = Field(
+        V1_TIME_REWARD, ge=-MAX_REWARD_WEIGHT, le=0, description="reward per second of lap time (V1_TIME_REWARD)"
+    )
 
 
-class ActivePerceptionConfig(_Section):
+class ActivePerceptionConfig(StrictModel):
     """The perceptual subcycle of ``pharos-multilane-active-v0`` (paper section 5, after Whitehead and
     Ballard 1991): which sensors can be requested, how many requests a decision may make, what one costs."""
 
@@ -505,6 +494,7 @@ class ActivePerceptionConfig(_Section):
     )
     request_reward: Number = Field(
         -0.01,
+        ge=-MAX_REWARD_WEIGHT,
         le=0,
         description="reward of each accepted request (its cost). -0.01: chosen here, the time term of half a "
         "decision (V1_TIME_REWARD x 0.5 s), small beside a decision's progress (~0.3)",
@@ -518,6 +508,7 @@ class ActivePerceptionConfig(_Section):
     )
     excess_request_reward: Number = Field(
         -1.0,
+        ge=-MAX_REWARD_WEIGHT,
         le=0,
         description="immediate penalty of a request beyond max_requests (filtered, as a command is). -1: as "
         "lateral_filter_reward's default",
@@ -531,12 +522,11 @@ class ActivePerceptionConfig(_Section):
         sensors = self.sensors or []  # None: the task's default (pharos-street-active-v0)
         for name in sensors:
             if name not in self.SENSORS:
-                raise ValueError(
-                    f"config key 'active_perception.sensors': unknown sensor {shown(name)}; choose from "
-                    f"{list(self.SENSORS)}"
+                raise ConfigError(
+                    key="sensors", message=f"has an unknown sensor {short_repr(name)}; choose from {list(self.SENSORS)}"
                 )
         if len(set(sensors)) != len(sensors):
-            raise ValueError(f"config key 'active_perception.sensors' lists a sensor twice: {shown(sensors)}")
+            raise ConfigError(key="sensors", message=f"lists a sensor twice: {short_repr(sensors)}")
         return self
 
 
@@ -544,15 +534,17 @@ def check_active_task(config: PharosConfig, env_id: str, passive_percepts: objec
     """What an active-perception task's config must satisfy beyond its sections: ``percepts`` at the
     passive task's default (the sensors decide the observation) and ``request_time_s`` whole frames."""
     if config.percepts != passive_percepts:
-        raise ValueError(
-            f"config key 'percepts' is not used by {env_id} (its observation is the readings "
-            "of this decision's requests): choose sensors with active_perception.sensors"
+        raise ConfigError(
+            key="percepts",
+            message=f"is not used by {env_id} (its observation is the readings "
+            "of this decision's requests): choose sensors with active_perception.sensors",
         )
     frames = config.active_perception.request_time_s * config.simulation_frequency
     if abs(frames - round(frames)) > 1e-9:
-        raise ValueError(
-            f"config key 'active_perception.request_time_s' ({config.active_perception.request_time_s}) must be a "
-            f"whole number of physics frames (multiples of 1/{config.simulation_frequency} s)"
+        raise ConfigError(
+            key="active_perception.request_time_s",
+            message=f"({config.active_perception.request_time_s}) must be a "
+            f"whole number of physics frames (multiples of 1/{config.simulation_frequency} s)",
         )
 
 

@@ -13,8 +13,8 @@ from gymnasium import spaces
 from highway_env.envs.common.observation import ObservationType
 from highway_env.vehicle.kinematics import Vehicle
 
-from envs.quoting import shown
 from envs.units import FT_PER_M
+from icarus_common.errors import ConfigError, short_repr
 
 MAX_SPEED_FTPS = Vehicle.MAX_SPEED * FT_PER_M
 """highway-env's Vehicle.MAX_SPEED (40 m/s, about 131 ft/s): no vehicle drives faster."""
@@ -40,13 +40,15 @@ def check_percept_names(names: object, allowed: tuple[str, ...]) -> None:
     """ValueError naming config key 'percepts' unless ``names`` is a valid percept selection."""
     names = list(names)
     if names[:2] != list(REQUIRED_PERCEPTS):
-        raise ValueError(f"config key 'percepts' must start with 'speed', 'gap_ahead', got {shown(names)}")
+        raise ConfigError(f"must start with 'speed', 'gap_ahead', got {short_repr(names)}", key="percepts")
     for name in names:
         if name not in allowed:
             hint = "" if name not in PERCEPT_DESCRIPTIONS else " (multi-lane only)"
-            raise ValueError(f"config key 'percepts': unknown percept {shown(name)}{hint}; choose from {list(allowed)}")
+            raise ConfigError(
+                f"has an unknown percept {short_repr(name)}{hint}; choose from {list(allowed)}", key="percepts"
+            )
     if len(set(names)) != len(names):
-        raise ValueError(f"config key 'percepts' lists a percept twice: {shown(names)}")
+        raise ConfigError(f"lists a percept twice: {short_repr(names)}", key="percepts")
 
 
 class PerceptObservation(ObservationType):

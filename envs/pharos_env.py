@@ -19,13 +19,13 @@ from envs.commands import ACCELERATIONS_FTPS2, decode_command, encode_command
 from envs.config_validation import merged, validated
 from envs.env_config import PharosConfig
 from envs.percepts import PerceptObservation, default_discretizer
-from envs.quoting import shown
 from envs.rewards import REWARD_TERMS, delayed_reward_terms, weighted_delayed_reward
 from envs.robot_vehicle import RobotVehicle
 from envs.segment_road import SegmentRoad
 from envs.traffic import LapTraffic, draw_traffic
 from envs.units import FT_PER_M, ft_to_m
 from envs.zombie_vehicle import ZombieVehicle
+from icarus_common.errors import ConfigError, short_repr
 
 LAP_TIME_EPS_S = 1e-9
 
@@ -57,7 +57,7 @@ class PharosEnv(AbstractEnv):
     def check_config(cls, config: dict) -> PharosConfig:
         """The validated settings of a full config dict; ValueError naming the key for any unknown
         key, out-of-range value or inconsistent combination."""
-        return validated(cls.config_model, config, cls.__name__)
+        return validated(cls.config_model, config)
 
     def configure(self, config: dict | None) -> None:
         """Deep-merge ``config`` into the current config (nested dicts key by key), then validate.
@@ -69,7 +69,7 @@ class PharosEnv(AbstractEnv):
         """
         delta = config or {}
         if not isinstance(delta, Mapping):
-            raise ValueError(f"config must be a dict, got {shown(delta)}")
+            raise ConfigError(f"must be a dict, got {short_repr(delta)}", key="config")
         self.settings = self.check_config(merged(self.config, delta))
         self.config = self.settings.model_dump()
         super().configure(None)  # highway-env's offscreen_rendering default and deprecation warning

@@ -16,12 +16,21 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from envs.env_config import CAR_LENGTH_FT, TRAFFIC_PRESETS
+from icarus_common.errors import ConfigError
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # for annotations only: envs.env_config imports this module
     from envs.env_config import TrafficConfig
 
 FT_PER_MILE = 5280.0
+
+CAR_LENGTH_FT = 5.0 / 0.3048
+"""highway-env's ``Vehicle.LENGTH`` (5 m) in feet."""
+
+TRAFFIC_PRESETS: dict[str, float] = {"light": 6.0, "medium": 12.0, "heavy": 20.0}
+"""Densities of ``traffic.preset``, vehicles per mile per lane: the middles of the Highway Capacity
+Manual's (HCM 6th ed., exhibit 12-15) levels of service A (<= 11 pc/mi/ln, free flow), B (11-18) and
+C (18-26, stable flow): traffic a driver can still pass. Denser levels (D, E: up to 45 pc/mi/ln) are
+reachable with ``traffic.density_vpmpl``."""
 
 
 @dataclass(frozen=True)
@@ -47,14 +56,15 @@ def region_ft(traffic: TrafficConfig, segment_length_ft: float) -> tuple[float, 
     end = segment_length_ft - CAR_LENGTH_FT
     last = end if traffic.last_position_ft is None else float(traffic.last_position_ft)
     if last > end:
-        raise ValueError(
-            f"config key 'traffic.last_position_ft' ({last:g}) must be at most {end:g}: the segment's end "
-            f"({segment_length_ft:g} ft) minus a {CAR_LENGTH_FT:.1f} ft car"
+        raise ConfigError(
+            key="traffic.last_position_ft",
+            message=f"({last:g}) must be at most {end:g}: the segment's end "
+            f"({segment_length_ft:g} ft) minus a {CAR_LENGTH_FT:.1f} ft car",
         )
     if last < traffic.first_position_ft:
-        raise ValueError(
-            f"config key 'traffic.last_position_ft' ({last:g}) must be at least 'traffic.first_position_ft' "
-            f"({traffic.first_position_ft:g})"
+        raise ConfigError(
+            key="traffic.last_position_ft",
+            message=f"({last:g}) must be at least 'traffic.first_position_ft' ({traffic.first_position_ft:g})",
         )
     return float(traffic.first_position_ft), last
 
@@ -77,7 +87,7 @@ def density_vpmpl(traffic: TrafficConfig) -> float | None:
         return float(traffic.density_vpmpl)
     if traffic.preset is not None:
         return TRAFFIC_PRESETS[traffic.preset]
-    raise ValueError("config key 'traffic' needs one of 'traffic.count', 'traffic.density_vpmpl', 'traffic.preset'")
+    raise ConfigError(key="traffic", message="needs one of 'traffic.count', 'traffic.density_vpmpl', 'traffic.preset'")
 
 
 def mean_count(traffic: TrafficConfig, segment_length_ft: float, lanes: int) -> float:
@@ -96,18 +106,20 @@ def most_zombies(traffic: TrafficConfig, segment_length_ft: float, lanes: int) -
     if density is None:
         if traffic.count > capacity:
             first, last = region_ft(traffic, segment_length_ft)
-            raise ValueError(
-                f"config key 'traffic.count' ({traffic.count}) is more than the {capacity} zombies that fit: "
+            raise ConfigError(
+                key="traffic.count",
+                message=f"({traffic.count}) is more than the {capacity} zombies that fit: "
                 f"{lanes} lane(s) x {capacity // lanes} between {first:g} and {last:g} ft at "
-                f"traffic.min_gap_ft {traffic.min_gap_ft:g} + a {CAR_LENGTH_FT:.1f} ft car"
+                f"traffic.min_gap_ft {traffic.min_gap_ft:g} + a {CAR_LENGTH_FT:.1f} ft car",
             )
         return int(traffic.count)
     jam = FT_PER_MILE / spacing_ft(traffic)
     if density > jam:
         key = "traffic.density_vpmpl" if traffic.density_vpmpl is not None else "traffic.preset"
-        raise ValueError(
-            f"config key '{key}' ({density:g} vehicles/mile/lane) is above the jam density {jam:.1f} at "
-            f"traffic.min_gap_ft {traffic.min_gap_ft:g} (5280 / (min gap + {CAR_LENGTH_FT:.1f} ft car))"
+        raise ConfigError(
+            key=key,
+            message=f"({density:g} vehicles/mile/lane) is above the jam density {jam:.1f} at "
+            f"traffic.min_gap_ft {traffic.min_gap_ft:g} (5280 / (min gap + {CAR_LENGTH_FT:.1f} ft car))",
         )
     return capacity
 

@@ -154,7 +154,17 @@ class Icarus(SB3Surface):
         under ``prefix``. ``seed`` is not part of the section.
         """
         settings = validate_model(cls.config_model, dict(config or {}), source=source, prefix=prefix)
-        return cls(env, seed=seed, **settings.agent_kwargs())
+        return cls.from_settings(env, settings, seed=seed)
+
+    @classmethod
+    def from_settings(cls, env, settings: IcarusConfig, *, seed: int | None = None) -> Icarus:
+        """An agent from already validated hyperparameters (an experiment's typed ``agent`` section):
+        the keyword constructor's work without validating them again."""
+        if not isinstance(settings, cls.config_model):
+            raise TypeError(f"settings must be a {cls.config_model.__name__}, got {type(settings).__name__}")
+        agent = cls.__new__(cls)
+        agent._build(env, settings, seed, verbose=0, tensorboard_log=None)
+        return agent
 
     # Construction ---------------------------------------------------------------------------
     def _setup(self, interface: EnvironmentInterface, settings: IcarusConfig, seed: int | None) -> None:

@@ -2,10 +2,10 @@
 
 This model is the constructor's contract: ``Icarus(env, alpha=...)`` and the ``agent`` section of
 an experiment file are both checked here, with one set of bounds, and each default below is the
-only place that value is written (with where it comes from). A direct caller gets a plain
-``ValueError`` saying what is allowed (``alpha must be in (0, 1], got 1.5``,
-:func:`argument_error`); an experiment file gets a :class:`~icarus_common.errors.ConfigError` naming the
-file and the key path (:func:`icarus_common.errors.validate_model`).
+only place that value is written (with where it comes from). Whichever door a value
+comes in by, a bad one is a :class:`~icarus_common.errors.ConfigError` (a ``ValueError``) in one
+wording: ``alpha must be in (0, 1], got 1.5`` from a keyword, ``exp.yaml: agent.alpha must be in
+(0, 1], got 1.5`` from a file (:func:`icarus_common.errors.validate_model`).
 
 Example (YAML)::
 
@@ -26,40 +26,20 @@ import math
 import numbers
 from typing import Annotated, Any, Literal
 
-import annotated_types
-import pydantic
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
-from pydantic_core import PydanticCustomError
+from pydantic import BaseModel, Discriminator, Field, Tag, field_validator, model_validator
 
 from icarus.world_model import MODEL_KINDS
+from icarus_common.errors import Integer, Real, StrictModel, validate_model
 
 PLANNING_METHODS = ("prioritized_sweeping", "dyna", "none")
 
 
-def _real(value: Any) -> Any:
-    """Numbers only: a bool or a string is refused rather than read as 1.0 or parsed."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise PydanticCustomError("float_type", "Input should be a valid number")
-    return value
+#: re-exported: the one pair of number types every config model uses (icarus_common.errors)
+__all__ = ["BinSpecField", "IcarusConfig", "Integer", "Real", "UniformBins", "check_arguments", "check_seed"]
 
 
-def _integer(value: Any) -> Any:
-    """Whole numbers only (NumPy integers included): 2.5, True and "3" are refused."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise PydanticCustomError("int_type", "Input should be a valid integer")
-    return int(value)
-
-
-#: a finite real number (NumPy scalars accepted; bool and str refused)
-Real = Annotated[float, BeforeValidator(_real), Field(allow_inf_nan=False)]
-#: a whole number (NumPy integers accepted; bool, float and str refused)
-Integer = Annotated[int, BeforeValidator(_integer)]
-
-
-class UniformBins(BaseModel):
+class UniformBins(StrictModel):
     """``{low, high, bins}``: ``bins`` equal-width bins between ``low`` and ``high``."""
-
-    model_config = ConfigDict(extra="forbid")
 
     low: Real
     high: Real
@@ -84,10 +64,8 @@ BinSpecField = Annotated[
 ]
 
 
-class IcarusConfig(BaseModel):
+class IcarusConfig(StrictModel):
     """Hyperparameters of :class:`icarus.agent.Icarus` (every field is a constructor keyword)."""
-
-    model_config = ConfigDict(extra="forbid")
 
     alpha: Real = Field(
         0.1,
@@ -171,59 +149,9 @@ DEFAULTS = IcarusConfig()
 
 
 def check_arguments(model_cls: type[BaseModel], kwargs: dict[str, Any]) -> BaseModel:
-    """``model_cls(**kwargs)``, or the first problem as a ``ValueError`` in a caller's words."""
-    try:
-        return model_cls.model_validate(kwargs)
-    except pydantic.ValidationError as error:
-        raise argument_error(model_cls, error) from None
-
-
-def argument_error(model_cls: type[BaseModel], error: pydantic.ValidationError) -> ValueError:
-    """``NAME must be REQUIREMENT, got VALUE``, the requirement read off the field's own constraints.
-
-    For keyword arguments of a constructor (an experiment file's errors name the key path instead,
-    :func:`icarus_common.errors.validate_model`); deeper errors (inside the discretiser) keep pydantic's text.
-    """
-    first = error.errors()[0]
-    loc = first["loc"]
-    name = str(loc[0]) if loc else ""
-    field = model_cls.model_fields.get(name)
-    value = first.get("input")
-    if field is None or len(loc) > 1 or name == "discretizer":
-        return ValueError(f"{'.'.join(map(str, loc))}: {first['msg']}" if loc else first["msg"])
-    if first["type"] == "finite_number" or (isinstance(value, float) and not math.isfinite(value)):
-        return ValueError(f"{name} must be finite, got {value!r}")
-    if first["type"] == "float_type":
-        return ValueError(f"{name} must be a number, got {value!r}")
-    return ValueError(f"{name} must be {requirement(field)}, got {value!r}")
-
-
-def requirement(field: pydantic.fields.FieldInfo) -> str:
-    """What a field accepts, in words: ``in (0, 1]``, ``>= 0``, ``an integer >= 0``, ``one of 'a', 'b'``."""
-    annotation = field.annotation
-    choices = getattr(annotation, "__args__", None) if getattr(annotation, "__origin__", None) is Literal else None
-    if choices:
-        return "one of " + ", ".join(map(repr, choices))
-    low = high = None
-    low_open = high_open = False
-    for item in field.metadata:
-        if isinstance(item, annotated_types.Gt):
-            low, low_open = item.gt, True
-        elif isinstance(item, annotated_types.Ge):
-            low = item.ge
-        elif isinstance(item, annotated_types.Lt):
-            high, high_open = item.lt, True
-        elif isinstance(item, annotated_types.Le):
-            high = item.le
-    bounds = [f"{'>' if low_open else '>='} {low:g}"] if low is not None else []
-    bounds += [f"{'<' if high_open else '<='} {high:g}"] if high is not None else []
-    if annotation is int:
-        return " ".join(["an integer", " and ".join(bounds)]).strip()
-    if annotation is bool:
-        return "true or false"
-    if len(bounds) == 2:
-        return f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
-    return bounds[0] if bounds else "a number"
+    """``model_cls(**kwargs)``, or the first problem as a :class:`~icarus_common.errors.ConfigError`
+    (a ``ValueError``) in the one wording of config errors: ``alpha must be in (0, 1], got 1.5``."""
+    return validate_model(model_cls, kwargs)
 
 
 def check_seed(seed: Any) -> int | None:

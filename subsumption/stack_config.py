@@ -43,7 +43,7 @@ from pydantic_core import PydanticCustomError
 from envs.commands import ACCELERATIONS_FTPS2
 from envs.env_config import PharosConfig
 from icarus.config import BinSpecField, IcarusConfig
-from icarus_common.errors import config_error_from_validation
+from icarus_common.errors import config_error
 from subsumption.layers import MODULE_TYPES, LayerConfig
 from subsumption.percept_view import KNOWN_PERCEPTS
 
@@ -147,8 +147,7 @@ def _validate_layer(value: Any) -> Any:
         first = error.errors()[0]
         if first["type"] != "extra_forbidden":
             raise
-        error._icarus_model = model  # so the message lists this layer type's keys
-        detail = config_error_from_validation(error).detail
+        detail = config_error(error, model).detail  # names this layer type's keys
         raise _error("unknown_key", first["loc"], detail, {}) from None
 
 

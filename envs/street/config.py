@@ -5,7 +5,7 @@ road runs straight to ``segment_length_ft``. ``road`` holds ``segments`` (a list
 ``generate`` (beats ``preset``) (sampled from the env's seed on every reset, envs/street/generate.py) or ``preset``
 (a named ``generate`` spec, ``STREET_PRESETS``). Every segment is checked here, before any reset,
 so a road that cannot be built is a one-line ValueError naming the segment (counting from 0) and
-its key: ``road segment 1 (bend): config key 'radius_ft' must be >= 30, got 5``.
+its key: ``road.segments.1.radius_ft must be in [30, 100000], got 5``.
 """
 
 from __future__ import annotations
@@ -15,33 +15,53 @@ from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import Field, StrictStr, ValidationError, field_validator, model_validator
 
-from envs.config_validation import config_error_message
 from envs.env_config import (
     V1_TIME_REWARD,
     ActivePerceptionConfig,
     Integer,
     Number,
     PharosConfig,
-    SpeedFtps,
+    MAX_REWARD_WEIGHT,
+    MIN_SPEED_LIMIT_FTPS,
+    SpeedLimitFtps,
     TrafficConfig,
-    _Section,
     check_active_task,
 )
 from envs.percepts import SINGLE_LANE_PERCEPTS, check_percept_names
-from envs.quoting import shown
 from envs.sensors import STREET_ROAD_SENSORS, STREET_SENSOR_PERCEPTS
+from icarus_common.errors import ConfigError, StrictModel, config_error, short_repr
 
 MIN_BEND_RADIUS_FT = 30.0
 """Smallest bend radius: AASHTO's minimum design radius for a 15 mph turning roadway (Green Book 2018,
 table 3-16: about 50 ft; 30 ft here admits a tight city corner); far below it the lane (12 ft)
 would overlap itself on the drawing."""
 
+MIN_STRAIGHT_FT = 1.0
+"""Shortest straight: one foot, well under a car (16.4 ft) and far above float noise (1e-300 ft made
+the drawing divide by zero, and two junctions 1e-12 ft apart passed the overlap check)."""
+
+MIN_JUNCTION_WIDTH_FT = 10.0
+"""Narrowest junction: one 10 ft lane (AASHTO's narrowest travel lane) crossing the street."""
+
+MAX_BLOCKS = 1000
+"""Most blocks of a generated street: a lap lasts at most an hour (max_lap_time_s <= 3600), which
+at the 44 ft/s urban limit is 158,400 ft, 600 of Manhattan's 264 ft blocks. A billion blocks took
+minutes and gigabytes per reset."""
+
+MAX_SEGMENTS = 2 * MAX_BLOCKS + 1
+"""Most segments of a fixed street: as many as the largest generated one (a straight and a block,
+MAX_BLOCKS times, and the last straight)."""
+
+MAX_BLOCK_WEIGHT = 1e6
+"""Largest relative weight of a block type: a 1e6 : 1 ratio already makes a type all but never drawn,
+and four weights sum without overflow (two of 1e308 made the sum infinite)."""
+
 JUNCTION_WIDTH_FT = 40.0
 """Default width of an intersection crossed by the street: two 12 ft cross lanes plus two 8 ft
 parking/shoulder strips (chosen here; AASHTO lane widths 10-12 ft)."""
 
 
-class _Segment(_Section):
+class _Segment(StrictModel):
     kind: ClassVar[str]
 
     @property
@@ -55,8 +75,10 @@ class StraightSegment(_Segment):
 
     kind: ClassVar[str] = "straight"
     type: Literal["straight"] = "straight"
-    length_ft: Number = Field(gt=0, le=1e5, description="length of the stretch (required)")
-    speed_limit_ftps: SpeedFtps | None = Field(
+    length_ft: Number = Field(
+        ge=MIN_STRAIGHT_FT, le=1e5, description="length of the stretch (required); at least MIN_STRAIGHT_FT"
+    )
+    speed_limit_ftps: SpeedLimitFtps | None = Field(
         None, description="speed limit from the stretch's start; null: the limit so far"
     )
 
@@ -94,7 +116,9 @@ class SignalSegment(_Segment):
     )
     red_s: Number = Field(20.0, gt=0, le=600, description="red time. Chosen here (the cross street's green)")
     offset_s: Number = Field(0.0, ge=0, le=1800, description="phase offset: at lap time t the cycle is at t + offset_s")
-    width_ft: Number = Field(JUNCTION_WIDTH_FT, gt=0, le=200, description="junction width along the street")
+    width_ft: Number = Field(
+        JUNCTION_WIDTH_FT, ge=MIN_JUNCTION_WIDTH_FT, le=200, description="junction width along the street"
+    )
     cross_traffic: bool = Field(
         False,
         description="true: cross traffic occupies the junction while the cross direction has green (our red); "
@@ -112,7 +136,9 @@ class StopSignSegment(_Segment):
 
     kind: ClassVar[str] = "stop_sign"
     type: Literal["stop_sign"] = "stop_sign"
-    width_ft: Number = Field(JUNCTION_WIDTH_FT, gt=0, le=200, description="junction width along the street")
+    width_ft: Number = Field(
+        JUNCTION_WIDTH_FT, ge=MIN_JUNCTION_WIDTH_FT, le=200, description="junction width along the street"
+    )
 
     @property
     def length_along_ft(self) -> float:
@@ -124,7 +150,7 @@ class SpeedSignSegment(_Segment):
 
     kind: ClassVar[str] = "speed_sign"
     type: Literal["speed_sign"] = "speed_sign"
-    speed_limit_ftps: SpeedFtps = Field(description="the new speed limit (required)")
+    speed_limit_ftps: SpeedLimitFtps = Field(description="the new speed limit (required)")
 
 
 SEGMENT_TYPES: dict[str, type[_Segment]] = {
@@ -138,38 +164,37 @@ def parse_segment(index: int, raw: object) -> _Segment:
     if isinstance(raw, _Segment):
         return raw
     if not isinstance(raw, dict):
-        raise ValueError(f"road segment {index} must be a dict with a 'type' key, got {shown(raw)}")
+        raise ConfigError(f"must be a mapping with a 'type' key, got {short_repr(raw)}", key=str(index))
     kind = raw.get("type")
     model = SEGMENT_TYPES.get(kind) if isinstance(kind, str) else None
     if model is None:
-        raise ValueError(
-            f"road segment {index}: config key 'type' must be one of {list(SEGMENT_TYPES)}, got {shown(kind)}"
-        )
+        raise ConfigError(f"must be one of {list(SEGMENT_TYPES)}, got {short_repr(kind)}", key=f"{index}.type")
     try:
         return model.model_validate(raw)
     except ValidationError as error:
-        detail = config_error_message(error, model, raw, f"road segment {index}")
-        raise ValueError(f"road segment {index} ({kind}): {detail}") from None
+        raise config_error(error, model, prefix=str(index)) from None
 
 
-def check_layout(segments: list[_Segment], road_length_ft: float | None = None) -> None:
+def check_layout(segments: list[_Segment], road_length_ft: float | None = None, *, where: str = "") -> None:
     """Checks across segments: an intersection must not overlap another (two stop lines in one
-    junction), and the road must fit in ``road_length_ft`` (no stop line beyond the road's end)."""
+    junction), and the road must fit in ``road_length_ft`` (no stop line beyond the road's end).
+    ``where``: the key path of the segments list in the error's key (``road.segments.``)."""
     at = 0.0
     previous_junction = None
     for i, segment in enumerate(segments):
         if segment.kind in ("signal", "stop_sign"):
             if previous_junction is not None and previous_junction[1] == at:
-                raise ValueError(
-                    f"road segment {i} ({segment.kind}): config key 'type': it overlaps the junction of segment "
-                    f"{previous_junction[0]} (two intersections need a straight or bend between them)"
+                raise ConfigError(
+                    f"({segment.kind}) overlaps the junction of segment {previous_junction[0]} (two intersections "
+                    "need a straight or bend between them)",
+                    key=f"{where}{i}",
                 )
             previous_junction = (i, at + segment.length_along_ft)
         at += segment.length_along_ft
         if road_length_ft is not None and at > road_length_ft:
-            raise ValueError(
-                f"road segment {i} ({segment.kind}): config key 'segment_length_ft': the segments reach "
-                f"{at:g} ft, beyond the road's end at {road_length_ft:g} ft"
+            raise ConfigError(
+                f"({road_length_ft:g}) is shorter than the road: segment {i} ({segment.kind}) reaches {at:g} ft",
+                key="segment_length_ft",
             )
 
 
@@ -184,7 +209,7 @@ _EXAMPLE_SEGMENTS = {
 Range = Annotated[list[Number], Field(min_length=2, max_length=2)]
 
 
-class GenerateConfig(_Section):
+class GenerateConfig(StrictModel):
     """How a street is sampled from the env's seed on every reset (envs/street/generate.py).
 
     Blocks are drawn one after another with ``probabilities`` (straight, bend, signal, stop_sign,
@@ -192,12 +217,17 @@ class GenerateConfig(_Section):
     would pass ``segment_length_ft``; each block's numbers are uniform in their [low, high] ranges.
     """
 
-    probabilities: dict[Literal["bend", "signal", "stop_sign", "speed_sign"], Annotated[Number, Field(ge=0)]] = Field(
+    probabilities: dict[
+        Literal["bend", "signal", "stop_sign", "speed_sign"], Annotated[Number, Field(ge=0, le=MAX_BLOCK_WEIGHT)]
+    ] = Field(
         {"bend": 0.25, "signal": 0.5, "stop_sign": 0.25},
         description="relative weights of the block types between straights (normalised). Chosen here",
     )
-    blocks: list[Integer] = Field(
-        [3, 6], min_length=2, max_length=2, description="[low, high] number of blocks (uniform integer). Chosen here"
+    blocks: list[Annotated[Integer, Field(ge=0, le=MAX_BLOCKS)]] = Field(
+        [3, 6],
+        min_length=2,
+        max_length=2,
+        description="[low, high] number of blocks (uniform integer), at most MAX_BLOCKS. Chosen here",
     )
     straight_length_ft: Range = Field(
         [300.0, 600.0], description="[low, high] of each straight between blocks. Chosen here (city blocks)"
@@ -229,9 +259,7 @@ class GenerateConfig(_Section):
     def _ordered(cls, value: list, info) -> list:
         low, high = value
         if low > high:
-            raise ValueError(
-                f"config key 'road.generate.{info.field_name}' must be [low, high] with low <= high, got {value}"
-            )
+            raise ValueError(f"must be [low, high] with low <= high, got {value}")
         return value
 
     @model_validator(mode="after")
@@ -249,13 +277,15 @@ class GenerateConfig(_Section):
             for value in getattr(self, key):
                 try:
                     parse_segment(0, {**_EXAMPLE_SEGMENTS[model.kind], field: value})
-                except ValueError as error:
-                    detail = str(error).split(": ", 1)[1]
-                    raise ValueError(f"config key 'road.generate.{key}' gives impossible segments: {detail}") from None
+                except ConfigError as error:
+                    inner = error.key.split(".", 1)[1]
+                    raise ConfigError(
+                        f"gives impossible segments: {model.kind}.{inner} {error.detail}", key=key
+                    ) from None
         if self.blocks[0] < 0:
-            raise ValueError(f"config key 'road.generate.blocks' must be >= 0, got {self.blocks}")
+            raise ConfigError(f"must be >= 0, got {self.blocks}", key="blocks")
         if self.blocks[1] > 0 and not any(p > 0 for p in self.probabilities.values()):
-            raise ValueError("config key 'road.generate.probabilities' must give some block type a weight above 0")
+            raise ConfigError("must give some block type a weight above 0", key="probabilities")
         return self
 
 
@@ -309,7 +339,7 @@ ft/s at f = 0.16) turning 45-120 degrees. ``mixed``: all kinds (signals 0.4, ben
 0.2, speed signs 0.1)."""
 
 
-class RoadConfig(_Section):
+class RoadConfig(StrictModel):
     """The street: ``segments`` if given, else ``generate``, else ``preset`` (as traffic's count beats its
     density beats its preset), so ``{"road": {"segments": [...]}}`` over the default preset needs no null."""
 
@@ -329,7 +359,9 @@ class RoadConfig(_Section):
         if value is None:
             return None
         if not isinstance(value, list):
-            raise ValueError(f"config key 'road.segments' must be a list of segment dicts, got {shown(value)}")
+            raise ValueError(f"must be a list of segment mappings, got {short_repr(value)}")
+        if len(value) > MAX_SEGMENTS:
+            raise ValueError(f"must be at most {MAX_SEGMENTS} segments (MAX_SEGMENTS), got {len(value)}")
         segments = [parse_segment(i, raw) for i, raw in enumerate(value)]
         check_layout(segments)
         return [s.model_dump() for s in segments]
@@ -337,7 +369,7 @@ class RoadConfig(_Section):
     @model_validator(mode="after")
     def _some_source(self) -> RoadConfig:
         if self.segments is None and self.generate is None and self.preset is None:
-            raise ValueError("config key 'road' must set one of 'segments', 'generate', 'preset'")
+            raise ValueError("must set one of 'segments', 'generate', 'preset'")
         return self
 
     def generate_spec(self) -> GenerateConfig | None:
@@ -390,7 +422,7 @@ class StreetConfig(PharosConfig):
     road: RoadConfig = Field(RoadConfig(preset="mixed"), description="the street (the road.* keys)")
     speed_limit_ftps: Number = Field(
         URBAN_SPEED_LIMIT_FTPS,
-        gt=0,
+        ge=MIN_SPEED_LIMIT_FTPS,
         le=131.2,
         description="the limit at the street's start (URBAN_SPEED_LIMIT_FTPS: 30 mph)",
     )
@@ -405,6 +437,7 @@ class StreetConfig(PharosConfig):
     )
     time_reward: Number = Field(
         V1_TIME_REWARD,
+        ge=-MAX_REWARD_WEIGHT,
         le=0,
         description="reward per second of lap time (V1_TIME_REWARD, as the v1 tasks): a red light's wait costs, "
         "and of two clean laps the faster returns more",
@@ -430,10 +463,14 @@ class StreetConfig(PharosConfig):
         3.0, ge=0, le=50, description="a bend is driven too fast above advisory + this margin. Chosen here"
     )
     bend_speed_reward: Number = Field(
-        -2.0, le=0, description="reward per second in a bend above advisory + margin (as speed_limit_reward)"
+        -2.0,
+        ge=-MAX_REWARD_WEIGHT,
+        le=0,
+        description="reward per second in a bend above advisory + margin (as speed_limit_reward)",
     )
     violation_reward: Number = Field(
         -5.0,
+        ge=-MAX_REWARD_WEIGHT,
         le=0,
         description="reward per violation (red light run, stop sign not stopped at). Chosen here: half a "
         "collision, more than the time a stop costs",
@@ -449,14 +486,19 @@ class StreetConfig(PharosConfig):
     def _street(self) -> StreetConfig:
         fixed = self.road.fixed_segments()
         if fixed is not None:
-            check_layout(fixed, float(self.segment_length_ft))
+            check_layout(fixed, float(self.segment_length_ft), where="road.segments.")
+            for i, segment in enumerate(fixed):
+                self._below_top_speed(getattr(segment, "speed_limit_ftps", None), f"road.segments.{i}.speed_limit_ftps")
         spec = self.road.generate_spec()
+        if self.road.generate is not None:
+            self._below_top_speed(spec.speed_limit_ftps[1], "road.generate.speed_limit_ftps")
         if spec is not None:
             shortest = shortest_street_ft(spec)
             if shortest > self.segment_length_ft:
-                raise ValueError(
-                    f"config key 'road.generate.blocks': {spec.blocks[0]} blocks need at least {shortest:g} ft "
-                    f"of road, more than 'segment_length_ft' ({self.segment_length_ft:g})"
+                raise ConfigError(
+                    f"{spec.blocks[0]} blocks need at least {shortest:g} ft of road, more than "
+                    f"'segment_length_ft' ({self.segment_length_ft:g})",
+                    key="road.generate.blocks",
                 )
         check_percept_names(self.percept_names(), self.ALLOWED_PERCEPTS)
         if self.percepts is not None:
@@ -464,11 +506,16 @@ class StreetConfig(PharosConfig):
             for name in self.percepts:
                 need = STREET_PERCEPT_FEATURES.get(name)
                 if need is not None and not features & set(need):
-                    raise ValueError(
-                        f"config key 'percepts': {shown(name)} needs a {' or '.join(need)} on the road, "
-                        "and this road has none"
+                    raise ConfigError(
+                        f"{short_repr(name)} needs a {' or '.join(need)} on the road, and this road has none",
+                        key="percepts",
                     )
         return self
+
+    def _below_top_speed(self, limit: float | None, key: str) -> None:
+        """A limit the robot cannot exceed would make the ``speed_limit`` percept read the clipped top speed."""
+        if limit is not None and limit >= self.top_speed_ftps:
+            raise ConfigError(f"({limit:g}) must be below top_speed_ftps ({self.top_speed_ftps:g})", key=key)
 
     def features(self) -> set[str]:
         """The segment kinds this road can contain ("straight_limit": a straight with its own limit)."""

@@ -59,7 +59,7 @@ REGISTRY: dict[str, Algorithm] = {
         Algorithm(
             "icarus",
             IcarusConfig,
-            build=lambda config, env, seed: Icarus(env, **config.agent_kwargs(), seed=seed),
+            build=lambda config, env, seed: Icarus.from_settings(env, config, seed=seed),
             load=lambda path, env: Icarus.load(path, env=env),
             file_suffix=".npz",
         ),

@@ -36,20 +36,14 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import BaseModel, Field, PrivateAttr, model_validator
 
-from icarus_common.errors import ConfigError, short_repr, validate_model
+from icarus_common.errors import ConfigError, StrictModel, UserError, short_repr, validate_model
 from lab.run.algorithms import Algorithm, get_algorithm
 from lab.run.yaml_io import dump_yaml, load_yaml_file, parse_scalar
 
 #: the key that names the file an experiment file extends
 BASE_KEY = "base"
-
-
-class StrictModel(BaseModel):
-    """Rejects unknown keys; validates defaults and assignments too."""
-
-    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True)
 
 
 class EnvSection(StrictModel):
@@ -112,6 +106,8 @@ class ExperimentConfig(StrictModel):
 
     _agent_config: BaseModel | None = PrivateAttr(None)
     _source: str | None = PrivateAttr(None)
+    #: True once the agent was built on the env (validate_experiment with check_env): no second check
+    _agent_checked: bool = PrivateAttr(False)
 
     @property
     def algorithm(self) -> Algorithm:
@@ -153,6 +149,8 @@ def make_env(env_id: str, config: Mapping[str, Any], /, *, source: str | None = 
         raise ConfigError(f"{env_id} takes no config dict; leave env.config empty", key="env.config", source=source)
     try:
         return gym.make(env_id, **extra, **kwargs)
+    except ConfigError as error:  # the env's own config error: its key is under env.config
+        raise error.within("env.config", source) from None
     except (ValueError, TypeError) as error:
         raise ConfigError(str(error), key="env.config", source=source) from None
     except Exception as error:
@@ -283,7 +281,7 @@ def validate_experiment(data: Any, *, source: str | None = None, check_env: bool
     agent = dict(config.agent)
     name = agent.pop("algorithm", None)
     if name is None:
-        raise ConfigError("missing; e.g. 'algorithm: icarus'", key="agent.algorithm", source=source)
+        raise ConfigError("is missing; e.g. 'algorithm: icarus'", key="agent.algorithm", source=source)
     if not isinstance(name, str):
         raise ConfigError(f"must be a string, got {short_repr(name)}", key="agent.algorithm", source=source)
     algorithm = get_algorithm(name, source=source)
@@ -299,29 +297,45 @@ def validate_experiment(data: Any, *, source: str | None = None, check_env: bool
         env = config.make_env()
         try:
             if algorithm.built_at_load:
-                _check_agent_builds(algorithm, config, env, source)
+                build_agent(config, env)
+                config._agent_checked = True
         finally:
             env.close()
     return config
 
 
-def _check_agent_builds(algorithm: Algorithm, config: ExperimentConfig, env: gym.Env, source: str | None) -> None:
-    """Build the agent once: what only the agent can check against the env (its discretiser's
-    percepts, its Q-table's size) fails here, as a config error, not after the run folder is made."""
+def build_agent(config: ExperimentConfig, env: gym.Env):
+    """``algorithm.build`` from the validated agent config (nothing is validated again), with what
+    only the agent can check against the env (its discretiser's percepts, its Q-table's size, the
+    spaces it can drive) as one ConfigError: ``agent.discretizer`` when the bins are at fault, else
+    ``agent``."""
     try:
-        algorithm.build(config.agent_config, env, config.seed)
+        return config.algorithm.build(config.agent_config, env, config.seed)
+    except ConfigError as error:
+        raise (error if error.source is not None else error.within(source=config._source)) from None
+    except UserError:
+        raise
     except (ValueError, TypeError, OverflowError, KeyError) as error:
-        if isinstance(error, ConfigError):
-            if error.source is None:
-                raise ConfigError(error.detail, key=error.key, source=source) from None
-            raise
         text = str(error) if not isinstance(error, KeyError) else f"unknown name {short_repr(error.args[0])}"
-        key = "agent.discretizer" if text.startswith(("discretizer", "a Q-table", "a Box observation")) else "agent"
-        raise ConfigError(text, key=key, source=source) from None
+        key = "agent.discretizer" if "discretizer" in text or text.startswith(("a Q-table", "a Box")) else "agent"
+        raise ConfigError(f"{text} (env {config.env.id})", key=key, source=config._source) from None
     except MemoryError:
         raise ConfigError(
-            "the agent does not fit in memory; use fewer discretiser bins", key="agent", source=source
+            "the agent does not fit in memory; use fewer discretiser bins", key="agent", source=config._source
         ) from None
+
+
+def check_agent_builds(config: ExperimentConfig) -> None:
+    """Build the agent once on a throw-away env (unless loading did), so that an agent that cannot
+    drive the env is a one-line config error before any run folder exists."""
+    if config._agent_checked:
+        return
+    env = config.make_env()
+    try:
+        build_agent(config, env)
+    finally:
+        env.close()
+    config._agent_checked = True
 
 
 def load_experiment_config(

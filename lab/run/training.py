@@ -38,7 +38,7 @@ from lab.run.callbacks import (
     TrajectoryCallback,
     load_evaluations,
 )
-from lab.run.experiment import ExperimentConfig, load_experiment_config
+from lab.run.experiment import ExperimentConfig, build_agent, check_agent_builds, load_experiment_config
 from lab.run.run_folder import RunFolder
 from lab.run.trajectory_log import TrajectoryState, TrajectoryWriter, read_trajectory
 
@@ -79,31 +79,9 @@ def train(
             f"run folder {run.path} already exists and is not empty; "
             f"continue it with 'icarus train --resume {run.path}' or choose another --out"
         )
-    _check_agent_fits_env(config)
+    check_agent_builds(config)
     run.create(config.to_yaml())
     return _run(config, run, start=None, progress=progress, extra_callbacks=extra_callbacks, stream=stream)
-
-
-def _check_agent_fits_env(config: ExperimentConfig) -> None:
-    """Build the agent once on a throw-away env, so that an agent that cannot drive the env (Icarus
-    on a ``Box`` env with no discretizer and no ``default_discretizer``) is a one-line config error
-    before any run folder exists."""
-    env = config.make_env()
-    try:
-        _build(config, env)
-    finally:
-        env.close()
-
-
-def _build(config: ExperimentConfig, env):
-    """``algorithm.build``, its ``ValueError`` (spaces the agent cannot use) as a ConfigError."""
-    try:
-        return config.algorithm.build(config.agent_config, env, config.seed)
-    except UserError:
-        raise
-    except ValueError as error:
-        key = "agent.discretizer" if "discretizer" in str(error) else "agent"
-        raise ConfigError(f"{error} (env {config.env.id})", key=key, source=config._source) from None
 
 
 def _free_folder(folder: Path) -> Path:
@@ -199,7 +177,7 @@ def _run(config: ExperimentConfig, run: RunFolder, *, start, progress, extra_cal
             # at the step reached, so a resumed run is reproducible too.
             env.reset(seed=seeding.lap_seed(config.seed, "resume", int(agent.num_timesteps)))
         else:
-            agent = _build(config, env)
+            agent = build_agent(config, env)
         done_steps = agent.num_timesteps if found is not None else 0
         writer = TrajectoryWriter(run.trajectory, state)
         callbacks: list[BaseCallback] = [TrajectoryCallback(writer)]

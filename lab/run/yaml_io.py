@@ -24,6 +24,10 @@ from icarus_common.errors import ConfigError, short_repr
 #: how many values expanding its aliases may add to a document (a real config adds a few dozen)
 MAX_ALIAS_EXPANSION = 10_000
 
+#: longest config file read (the largest shipped config is under 10 KB; a street of 12,000 segments
+#: written out is about 1 MiB, the server's hello limit)
+MAX_CONFIG_BYTES = 2**20
+
 
 #: Python's limit on decimal digits in int("..."), applied to hex/octal/binary literals too (a longer
 #: integer cannot even be printed in an error message or written back to config.yaml)
@@ -114,13 +118,20 @@ def _children(node: yaml.Node) -> list[yaml.Node]:
 
 
 def load_yaml_text(text: str, *, source: str = "<string>") -> Any:
-    loader = ConfigLoader(text)
+    loader = None
     try:
+        loader = ConfigLoader(text)  # inside the try: the reader refuses control characters at once
         node = loader.get_single_node()
         if node is None:
             return None
         _check_aliases(node, source)
         return loader.construct_document(node)
+    except yaml.reader.ReaderError as error:
+        raise ConfigError(
+            f"not valid YAML (character {error.position + 1}): the control character "
+            f"#x{error.character if isinstance(error.character, int) else 0:04x} is not allowed in a config",
+            source=source,
+        ) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
@@ -137,13 +148,22 @@ def load_yaml_text(text: str, *, source: str = "<string>") -> Any:
             ) from None
         raise ConfigError(f"not valid YAML: {short_repr(str(error))[1:-1]}", source=source) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def load_yaml_file(path: str | Path) -> Any:
+    """A config file's YAML, read up to :data:`MAX_CONFIG_BYTES` (``/dev/zero`` is refused, not read to
+    the end of the memory)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with path.open("rb") as file:
+            data = file.read(MAX_CONFIG_BYTES + 1)
+        if len(data) > MAX_CONFIG_BYTES:
+            raise ConfigError(
+                f"is larger than {MAX_CONFIG_BYTES // 2**20} MiB; a config file is a few KB", source=str(path)
+            )
+        text = data.decode("utf-8")
     except FileNotFoundError:
         raise ConfigError("no such file", source=str(path)) from None
     except IsADirectoryError:

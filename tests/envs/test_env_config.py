@@ -9,7 +9,7 @@ import pytest
 from pydantic import BaseModel
 
 import envs  # noqa: F401
-from envs.config_validation import bare_annotation, is_number
+from icarus_common.errors import bare_annotation, is_number
 
 
 def error(env_id, config):
@@ -20,27 +20,27 @@ def error(env_id, config):
 
 def test_unknown_key_with_suggestion():
     assert error("pharos-accel-v0", {"speed_limt_ftps": 60}) == (
-        "unknown config key 'speed_limt_ftps' for PharosAccelEnv; did you mean 'speed_limit_ftps'?"
+        "speed_limt_ftps is an unknown key; did you mean 'speed_limit_ftps'?"
     )
 
 
 def test_unknown_nested_key_with_suggestion():
     assert error("pharos-multilane-v0", {"zombies": {"cuont": 3}}) == (
-        "unknown config key 'zombies.cuont' for PharosMultilaneEnv; did you mean 'zombies.count'?"
+        "zombies.cuont is an unknown key; did you mean 'count'?"
     )
 
 
 def test_a_key_that_is_not_a_string_is_an_unknown_key():
-    assert error("pharos-accel-v0", {1: 2}).startswith("unknown config key '1' for PharosAccelEnv; valid keys: ")
+    assert error("pharos-accel-v0", {1: 2}).startswith("1 is an unknown key; allowed keys: simulation_frequency, ")
     assert error("pharos-accel-v0", {"zombies": {3: 1}}).startswith(
-        "unknown config key 'zombies.3' for PharosAccelEnv; valid keys: zombies.count, zombies.first_position_ft, "
+        "zombies.3 is an unknown key; allowed keys: count, first_position_ft, "
     )
 
 
 def test_unknown_key_without_close_match_lists_valid_keys():
     message = error("pharos-accel-v0", {"observation": {"type": "Kinematics"}})
     assert message.startswith(
-        "unknown config key 'observation' for PharosAccelEnv; valid keys: simulation_frequency, policy_frequency, "
+        "observation is an unknown key; allowed keys: simulation_frequency, policy_frequency, "
     )
     assert "lanes_count" in error("pharos-accel-v0", {"lanes_count": 2})  # multi-lane only key
 
@@ -48,44 +48,44 @@ def test_unknown_key_without_close_match_lists_valid_keys():
 @pytest.mark.parametrize(
     "config, message",
     [
-        ({"speed_limit_ftps": -5}, "config key 'speed_limit_ftps' must be > 0 and <= 131.234, got -5"),
-        ({"zombies": {"count": -1}}, "config key 'zombies.count' must be >= 0 and <= 1000, got -1"),
-        ({"zombies": {"count": 2.5}}, "config key 'zombies.count' must be an integer, got 2.5"),
+        ({"speed_limit_ftps": -5}, "speed_limit_ftps must be in [7.33333, 131.234], got -5"),
+        ({"zombies": {"count": -1}}, "zombies.count must be an integer in [0, 1000], got -1"),
+        ({"zombies": {"count": 2.5}}, "zombies.count must be an integer in [0, 1000], got 2.5"),
         (
             {"zombies": {"desired_speeds_ftps": []}},
-            "config key 'zombies.desired_speeds_ftps' must be a non-empty list of numbers, got []",
+            "zombies.desired_speeds_ftps must be a non-empty list of numbers, each in (0, 131.234], got []",
         ),
         (
             {"zombies": {"desired_speeds_ftps": [50, 0]}},
-            "config key 'zombies.desired_speeds_ftps': every value must be > 0 and <= 131.234, got 0",
+            "zombies.desired_speeds_ftps.0 must be in (0, 131.234], got 0",
         ),
-        ({"zombies": "none"}, "config key 'zombies' must be a dict, got 'none'"),
-        ({"progress_reward": -1.0}, "config key 'progress_reward' must be >= 0, got -1.0"),
-        ({"speed_limit_reward": 1.0}, "config key 'speed_limit_reward' must be <= 0, got 1.0"),
-        ({"collision_reward": True}, "config key 'collision_reward' must be a number, got True"),
+        ({"zombies": "none"}, "zombies must be a mapping, got 'none'"),
+        ({"progress_reward": -1.0}, "progress_reward must be in [0, 1000000], got -1.0"),
+        ({"speed_limit_reward": 1.0}, "speed_limit_reward must be in [-1000000, 0], got 1.0"),
+        ({"collision_reward": True}, "collision_reward must be a finite number in [-1000000, 0], got True"),
         (
             {"top_speed_ftps": 60.0},
-            "config key 'top_speed_ftps' (60.0) must be above 'speed_limit_ftps' (66.0): the robot can break the limit",
+            "top_speed_ftps (60.0) must be above 'speed_limit_ftps' (66.0): the robot can break the limit",
         ),
         (
             {"policy_frequency": 3},
-            "config key 'policy_frequency' (3) must divide 'simulation_frequency' (10) a whole number of times",
+            "policy_frequency (3) must divide 'simulation_frequency' (10) a whole number of times",
         ),
         (
             {"percepts": ["gap_ahead", "speed"]},
-            "config key 'percepts' must start with 'speed', 'gap_ahead', got ['gap_ahead', 'speed']",
+            "percepts must start with 'speed', 'gap_ahead', got ['gap_ahead', 'speed']",
         ),
         (
             {"percepts": ["speed", "gap_ahead", "lane_index"]},
-            "config key 'percepts': unknown percept 'lane_index' (multi-lane only); "
+            "percepts has an unknown percept 'lane_index' (multi-lane only); "
             "choose from ['speed', 'gap_ahead', 'closing_speed']",
         ),
         (
             {"zombies": {"count": 4}, "segment_length_ft": 3400.0},
-            "config key 'zombies.spacing_ft': 4 zombies from 400 ft every 1000 ft reach 3400 ft, "
+            "zombies.spacing_ft: 4 zombies from 400 ft every 1000 ft reach 3400 ft, "
             "beyond the 3400 ft segment",
         ),
-        ({"zombies": {"first_position_ft": 10.0}}, "config key 'zombies.first_position_ft' must be >= 20, got 10.0"),
+        ({"zombies": {"first_position_ft": 10.0}}, "zombies.first_position_ft must be in [20, 1000000], got 10.0"),
     ],
 )
 def test_out_of_range_values(config, message):
@@ -93,12 +93,12 @@ def test_out_of_range_values(config, message):
 
 
 def test_multilane_specific_values():
-    assert error("pharos-multilane-v0", {"lanes_count": 0}) == ("config key 'lanes_count' must be >= 1 and <= 8, got 0")
+    assert error("pharos-multilane-v0", {"lanes_count": 0}) == ("lanes_count must be an integer in [1, 8], got 0")
     assert error("pharos-multilane-v0", {"initial_lane": 3}) == (
-        "config key 'initial_lane' must be in 0..2 (lanes_count is 3), got 3"
+        "initial_lane (3) must be below lanes_count (3)"
     )
     assert error("pharos-multilane-v0", {"percepts": ["speed", "gap_ahead", "gap_ahead"]}) == (
-        "config key 'percepts' lists a percept twice: ['speed', 'gap_ahead', 'gap_ahead']"
+        "percepts lists a percept twice: ['speed', 'gap_ahead', 'gap_ahead']"
     )
 
 
@@ -207,19 +207,17 @@ def test_the_introspection_finds_the_keys_of_the_issue():
     } == {k for _, k, _ in INT_KEYS}
 
 
+HUGE = 10**5000
+
+
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), float("-inf")], ids=["nan", "inf", "-inf"])
 @pytest.mark.parametrize("env_id, key, listed", NUMBER_KEYS, ids=[f"{e}:{k}" for e, k, _ in NUMBER_KEYS])
 def test_every_number_key_refuses_nan_and_infinities(env_id, key, listed, value):
     # NaN passed every range rule without an upper bound (max_lap_time_s, scaling, zombies.spacing_ft, ...)
     given = with_item(env_id, key, value) if listed else value
     message = error(env_id, nested(key, given))
-    if listed:
-        assert message == f"config key '{key}': every value must be a finite number, got {value!r}"
-    else:
-        assert message == f"config key '{key}' must be a finite number, got {value!r}"
-
-
-HUGE = 10**5000
+    named = f"{key}.0" if listed else key
+    assert message.startswith(f"{named} must be a finite number") and message.endswith(f", got {value!r}"), message
 
 
 @pytest.mark.parametrize(
@@ -227,48 +225,48 @@ HUGE = 10**5000
 )
 def test_a_5000_digit_integer_is_a_short_one_line_error_naming_the_key(env_id, key, listed):
     message = error(env_id, nested(key, with_item(env_id, key, HUGE) if listed else HUGE))
-    assert message.startswith(f"config key '{key}'") and "\n" not in message
-    assert message.endswith("got <an integer of 5001 digits>") and len(message) < 160, message
+    assert message.startswith(f"{key}.0 must be " if listed else f"{key} must be ") and "\n" not in message
+    assert message.endswith("got <an integer of 16610 bits>") and len(message) < 160, message
 
 
 def test_a_nan_zombie_spacing_is_refused_at_construction():
     # It used to fail at the first step with "cannot convert float NaN to integer".
     assert error("pharos-accel-v0", {"zombies": {"spacing_ft": float("nan")}}) == (
-        "config key 'zombies.spacing_ft' must be a finite number, got nan"
+        "zombies.spacing_ft must be a finite number in [20, 1000000], got nan"
     )
 
 
-def test_a_long_input_is_quoted_cut_to_80_characters():
+def test_a_long_input_is_quoted_cut_to_200_characters():
     message = error("pharos-accel-v0", {"collision_reward": "x" * 10_000})
-    assert message == f"config key 'collision_reward' must be a number, got '{'x' * 76}..."
+    assert message == f"collision_reward must be a finite number in [-1000000, 0], got '{'x' * 196}..."
     message = error("pharos-accel-v0", {"percepts": ["speed", "gap_ahead", "y" * 10_000]})
-    assert message.startswith("config key 'percepts': unknown percept 'yyy") and len(message) < 200
+    assert message.startswith("percepts has an unknown percept 'yyy") and len(message) < 200
     message = error("pharos-accel-v0", {"k" * 10_000: 1})
-    assert message.startswith(f"unknown config key '{'k' * 77}...' for PharosAccelEnv; valid keys: ")
+    assert message.startswith(f"{'k' * 77}... is an unknown key; allowed keys: simulation_frequency, ")
 
 
 # ---------------------------------------------------------------- bounds that keep one step short
 @pytest.mark.parametrize(
     "config, message",
     [
-        ({"policy_frequency": 1e-300}, "config key 'policy_frequency' must be >= 0.001 and <= 1000, got 1e-300"),
+        ({"policy_frequency": 1e-300}, "policy_frequency must be in [0.001, 1000], got 1e-300"),
         (
             {"policy_frequency": 0.005},
-            "config key 'policy_frequency' (0.005) gives 2000 physics frames per decision "
+            "policy_frequency (0.005) gives 2000 physics frames per decision "
             "at 'simulation_frequency' (10); at most 1000 keep one step short",
         ),
-        ({"simulation_frequency": 1001}, "config key 'simulation_frequency' must be >= 1 and <= 1000, got 1001"),
-        ({"max_lap_time_s": 3601.0}, "config key 'max_lap_time_s' must be > 0 and <= 3600, got 3601.0"),
-        ({"segment_length_ft": 2e6}, "config key 'segment_length_ft' must be >= 100 and <= 1e+06, got 2000000.0"),
-        ({"zombies": {"count": 1001}}, "config key 'zombies.count' must be >= 0 and <= 1000, got 1001"),
+        ({"simulation_frequency": 1001}, "simulation_frequency must be an integer in [1, 1000], got 1001"),
+        ({"max_lap_time_s": 3601.0}, "max_lap_time_s must be in (0, 3600], got 3601.0"),
+        ({"segment_length_ft": 2e6}, "segment_length_ft must be in [100, 1000000], got 2000000.0"),
+        ({"zombies": {"count": 1001}}, "zombies.count must be an integer in [0, 1000], got 1001"),
         (
             {"segment_length_ft": 1e5, "zombies": {"count": 700, "spacing_ft": 100.0}},
-            "config key 'zombies.count': 700 zombies at 5 physics frames per decision make 1,226,750 vehicle-pair "
+            "zombies.count: 700 zombies at 5 physics frames per decision make 1,226,750 vehicle-pair "
             "updates per step, more than 1,000,000 (about 2 s); use fewer zombies or fewer frames per decision",
         ),
-        ({"screen_width": 10_000}, "config key 'screen_width' must be >= 1 and <= 4096, got 10000"),
-        ({"screen_height": 0}, "config key 'screen_height' must be >= 1 and <= 4096, got 0"),
-        ({"scaling": 1e-9}, "config key 'scaling' must be >= 0.1 and <= 100, got 1e-09"),
+        ({"screen_width": 10_000}, "screen_width must be an integer in [1, 4096], got 10000"),
+        ({"screen_height": 0}, "screen_height must be an integer in [1, 4096], got 0"),
+        ({"scaling": 1e-9}, "scaling must be in [0.1, 100], got 1e-09"),
     ],
 )
 def test_work_per_step_is_bounded(config, message):
@@ -315,16 +313,16 @@ def test_numpy_integers_and_floats_are_accepted_and_stored_as_python_numbers():
 @pytest.mark.parametrize(
     "config, message",
     [
-        ({"zombies": {"count": True}}, "config key 'zombies.count' must be an integer, got True"),
-        ({"zombies": {"count": np.float64(2.0)}}, "config key 'zombies.count' must be an integer, got np.float64(2.0)"),
-        ({"zombies": {"count": np.True_}}, "config key 'zombies.count' must be an integer, got np.True_"),
-        ({"speed_limit_ftps": True}, "config key 'speed_limit_ftps' must be a number, got True"),
-        ({"speed_limit_ftps": np.True_}, "config key 'speed_limit_ftps' must be a number, got np.True_"),
-        ({"speed_limit_ftps": "60"}, "config key 'speed_limit_ftps' must be a number, got '60'"),
-        ({"zombies": {"lane_changes": 1}}, "config key 'zombies.lane_changes' must be true or false, got 1"),
-        ({"centering_position": [0.5]}, "config key 'centering_position' must be a list of 2 numbers, got [0.5]"),
-        ({"centering_position": [0.5, 2]}, "config key 'centering_position': every value must be >= 0 and <= 1, got 2"),
-        ({"percepts": ["speed", 3]}, "config key 'percepts' must be a list of names, got ['speed', 3]"),
+        ({"zombies": {"count": True}}, "zombies.count must be an integer in [0, 1000], got True"),
+        ({"zombies": {"count": np.float64(2.0)}}, "zombies.count must be an integer in [0, 1000], got np.float64(2.0)"),
+        ({"zombies": {"count": np.True_}}, "zombies.count must be an integer in [0, 1000], got np.True_"),
+        ({"speed_limit_ftps": True}, "speed_limit_ftps must be a finite number in [7.33333, 131.234], got True"),
+        ({"speed_limit_ftps": np.True_}, "speed_limit_ftps must be a finite number in [7.33333, 131.234], got True"),
+        ({"speed_limit_ftps": "60"}, "speed_limit_ftps must be a finite number in [7.33333, 131.234], got '60'"),
+        ({"zombies": {"lane_changes": 1}}, "zombies.lane_changes must be true or false, got 1"),
+        ({"centering_position": [0.5]}, "centering_position must be a list of 2 numbers, each in [0, 1], got [0.5]"),
+        ({"centering_position": [0.5, 2]}, "centering_position.1 must be in [0, 1], got 2"),
+        ({"percepts": ["speed", 3]}, "percepts.1 must be a string, got 3"),
         ([("speed_limit_ftps", 60)], "config must be a dict, got [('speed_limit_ftps', 60)]"),
     ],
 )
@@ -338,5 +336,5 @@ def test_a_direct_edit_of_the_config_dict_is_validated_and_applied_at_reset():
     obs, _ = env.reset(seed=0)
     assert env.unwrapped.settings.sensor_range_ft == 100.0 and obs[1] == 100.0
     env.unwrapped.config["zombies"]["count"] = -1
-    with pytest.raises(ValueError, match=r"^config key 'zombies.count' must be >= 0 and <= 1000, got -1$"):
+    with pytest.raises(ValueError, match=r"^zombies.count must be an integer in \[0, 1000\], got -1$"):
         env.reset(seed=0)

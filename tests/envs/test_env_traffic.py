@@ -105,19 +105,19 @@ def test_v0_draws_no_traffic_and_reports_none():
     ("config", "message"),
     [
         (
-            {"traffic": {"count": 100000}},
-            "config key 'traffic.count' (100000) is more than the 90 zombies that fit: 3 lane(s) x 30",
+            {"traffic": {"count": 1000}},
+            "traffic.count (1000) is more than the 90 zombies that fit: 3 lane(s) x 30",
         ),
-        ({"traffic": {"density_vpmpl": 300}}, "config key 'traffic.density_vpmpl' (300 vehicles/mile/lane) is above"),
-        ({"traffic": {"desired_speed_ftps": [-5, 40]}}, "config key 'traffic.desired_speed_ftps': every value must"),
-        ({"traffic": {"desired_speed_ftps": [50, 40]}}, "config key 'traffic.desired_speed_ftps' must be [low, high]"),
-        ({"traffic": {"preset": "rush"}}, "config key 'traffic.preset' must be one of 'light', 'medium', 'heavy'"),
-        ({"traffic": {"preset": None}}, "config key 'traffic' needs one of 'traffic.count'"),
-        ({"traffic": {"last_position_ft": 50}}, "config key 'traffic.last_position_ft' (50) must be at least"),
-        ({"traffic": {"last_position_ft": 3499}}, "config key 'traffic.last_position_ft' (3499) must be at most"),
-        ({"zombies": {"count": 2}}, "config key 'zombies.count' (2) must be 0 when 'traffic' is set"),
-        ({"traffic": {"min_gap_ft": 0}}, "config key 'traffic.min_gap_ft' must be >= 1"),
-        ({"traffic": {"spacing": 3}}, "unknown config key 'traffic.spacing'"),
+        ({"traffic": {"density_vpmpl": 300}}, "traffic.density_vpmpl (300 vehicles/mile/lane) is above"),
+        ({"traffic": {"desired_speed_ftps": [-5, 40]}}, "traffic.desired_speed_ftps.0 must be in (0, 131.234], got -5"),
+        ({"traffic": {"desired_speed_ftps": [50, 40]}}, "traffic.desired_speed_ftps must be [low, high]"),
+        ({"traffic": {"preset": "rush"}}, "traffic.preset must be one of 'light', 'medium', 'heavy'"),
+        ({"traffic": {"preset": None}}, "traffic needs one of 'traffic.count'"),
+        ({"traffic": {"last_position_ft": 50}}, "traffic.last_position_ft (50) must be at least"),
+        ({"traffic": {"last_position_ft": 3499}}, "traffic.last_position_ft (3499) must be at most"),
+        ({"zombies": {"count": 2}}, "zombies.count (2) must be 0 when 'traffic' is set"),
+        ({"traffic": {"min_gap_ft": 0}}, "traffic.min_gap_ft must be in [1, 10000], got 0"),
+        ({"traffic": {"spacing": 3}}, "traffic.spacing is an unknown key; allowed keys: preset, count, "),
     ],
 )
 def test_impossible_traffic_is_one_clear_line(config, message):
@@ -180,6 +180,6 @@ def test_a_density_at_jam_density_is_clipped_to_what_fits_and_never_loops():
     counts = [traffic_of(env, s)["count"] for s in range(10)]
     assert max(counts) <= 90 and min(counts) >= 70  # Poisson mean 3 x 29.1 = 87, clipped at 90
     with pytest.raises(
-        ValueError, match=r"traffic.density_vpmpl' \(45.5 vehicles/mile/lane\) is above the jam density 45.4"
+        ValueError, match=r"traffic.density_vpmpl \(45.5 vehicles/mile/lane\) is above the jam density 45.4"
     ):
         gym.make("pharos-multilane-v1", config={"traffic": {"density_vpmpl": 45.5}})

@@ -215,18 +215,18 @@ def test_default_bins_are_the_passive_street_bins_with_a_none_bin_first():
     [
         (
             {"active_perception": {"max_requests": 33}},
-            re.escape("config key 'active_perception.max_requests' must be >= 0 and <= 32, got 33"),
+            re.escape("active_perception.max_requests must be an integer in [0, 32], got 33"),
         ),
         (
             {"active_perception": {"sensors": ["radar"]}},
             re.escape(
-                "config key 'active_perception.sensors': unknown sensor 'radar'; choose from ['ahead_own_lane', "
+                "active_perception.sensors has an unknown sensor 'radar'; choose from ['ahead_own_lane', "
                 "'ahead_left', 'behind_left', 'ahead_right', 'behind_right', 'next_light', 'next_bend', 'speed_limit']"
             ),
         ),
         ({"active_perception": {"sensors": ["next_light", "next_light"]}}, "lists a sensor twice"),
         ({"active_perception": {"request_time_s": 0.05}}, "must be a whole number of physics frames"),
-        ({"percepts": ["speed", "gap_ahead"]}, "config key 'percepts' is not used by pharos-street-active-v0"),
+        ({"percepts": ["speed", "gap_ahead"]}, "percepts is not used by pharos-street-active-v0"),
     ],
 )
 def test_bad_config_is_one_line_naming_the_key(config, message):

@@ -28,53 +28,52 @@ STRAIGHT = {"type": "straight", "length_ft": 100}
     [
         (
             road({"type": "straight", "length_ft": -100}),
-            "road segment 0 (straight): config key 'length_ft' must be > 0 and <= 100000, got -100",
+            "road.segments.0.length_ft must be in [1, 100000], got -100",
         ),
         (
             road(STRAIGHT, {"type": "bend", "radius_ft": 5, "angle_deg": 30}),
-            "road segment 1 (bend): config key 'radius_ft' must be >= 30 and <= 100000, got 5",
+            "road.segments.1.radius_ft must be in [30, 100000], got 5",
         ),
         (
             road(STRAIGHT, {"type": "signal", "yellow_s": 0}),
-            "road segment 1 (signal): config key 'yellow_s' must be > 0 and <= 60, got 0",
+            "road.segments.1.yellow_s must be in (0, 60], got 0",
         ),
         (
             road(STRAIGHT, {"type": "roundabout"}),
-            "road segment 1: config key 'type' must be one of ['straight', 'bend', 'signal', 'stop_sign', "
+            "road.segments.1.type must be one of ['straight', 'bend', 'signal', 'stop_sign', "
             "'speed_sign'], got 'roundabout'",
         ),
         (
             road(STRAIGHT, {"type": "signal"}, {"type": "stop_sign"}),
-            "road segment 2 (stop_sign): config key 'type': it overlaps the junction of segment 1 (two "
+            "road.segments.2 (stop_sign) overlaps the junction of segment 1 (two "
             "intersections need a straight or bend between them)",
         ),
         (
             road({"type": "straight", "length_ft": 3480}, {"type": "signal"}),
-            "road segment 1 (signal): config key 'segment_length_ft': the segments reach 3520 ft, beyond the "
-            "road's end at 3500 ft",
+            "segment_length_ft (3500) is shorter than the road: segment 1 (signal) reaches 3520 ft",
         ),
         (
             road(STRAIGHT, {"type": "bend", "radius_ft": 100, "angle_deg": 30, "grade": 2}),
-            "road segment 1 (bend): unknown config key 'grade' for road segment 1",
+            "road.segments.1.grade is an unknown key; allowed keys: type, radius_ft, angle_deg, direction",
         ),
         (
             {"road": {"preset": "downtown"}},
-            "config key 'road.preset' must be one of 'intersections', 'closely_spaced', 'bends', 'mixed', "
+            "road.preset must be one of 'intersections', 'closely_spaced', 'bends', 'mixed' or null, "
             "got 'downtown'",
         ),
         (
             {"road": {"generate": {"bend_radius_ft": [10, 100]}}},
-            "config key 'road.generate.bend_radius_ft' gives impossible segments: config key 'radius_ft' must be "
-            ">= 30 and <= 100000, got 10",
+            "road.generate.bend_radius_ft gives impossible segments: bend.radius_ft must be "
+            "in [30, 100000], got 10",
         ),
         (
             {"road": {"generate": {"blocks": [20, 30]}}},
-            "config key 'road.generate.blocks': 20 blocks need at least 7000 ft of road, more than "
+            "road.generate.blocks: 20 blocks need at least 7000 ft of road, more than "
             "'segment_length_ft' (3500)",
         ),
         (
             {**road(STRAIGHT), "percepts": ["speed", "gap_ahead", "light_state"]},
-            "config key 'percepts': 'light_state' needs a signal on the road, and this road has none",
+            "percepts: 'light_state' needs a signal on the road, and this road has none",
         ),
     ],
 )

@@ -171,13 +171,13 @@ def run_cli(capsys, tmp_path, *arguments):
          "50,000,000 entries; use fewer discretiser bins"),
         ("seed=" + "1" * 5000, "--set: not valid YAML: an integer of more than 4300 digits (no config value needs "
          "one)"),
-        ("env.config.progress_reward=.nan", "configs/accel.yaml: env.config: config key 'progress_reward' must be a "
+        ("env.config.progress_reward=.nan", "configs/accel.yaml: env.config: progress_reward must be a "
          "finite number, got nan"),
-        ("env.config.progress_reward=-.inf", "configs/accel.yaml: env.config: config key 'progress_reward' must be "
+        ("env.config.progress_reward=-.inf", "configs/accel.yaml: env.config: progress_reward must be "
          "a finite number, got -inf"),
-        ("env.config.zombies.spacing_ft=.nan", "configs/accel.yaml: env.config: config key 'zombies.spacing_ft' "
+        ("env.config.zombies.spacing_ft=.nan", "configs/accel.yaml: env.config: zombies.spacing_ft "
          "must be a finite number, got nan"),
-        ("env.config.max_lap_time_s=.nan", "configs/accel.yaml: env.config: config key 'max_lap_time_s' must be a "
+        ("env.config.max_lap_time_s=.nan", "configs/accel.yaml: env.config: max_lap_time_s must be a "
          "finite number, got nan"),
         ("agent.alpha=.nan", "configs/accel.yaml: agent.alpha: Input should be less than or equal to 1 (got nan)"),
     ],
