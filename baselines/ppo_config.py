@@ -15,36 +15,55 @@ from typing import Any
 
 from pydantic import Field, model_validator
 
-from baselines.dqn_config import PolicyKwargs, _Strict
+from baselines.dqn_config import MAX_BUFFER_SIZE, MAX_GRAD_NORM, MAX_LEARNING_RATE, MAX_THREADS, PolicyKwargs
+from icarus_common.errors import Integer, Real, StrictModel
 
 
-class PpoConfig(_Strict):
+class PpoConfig(StrictModel):
     """SB3 ``PPO`` keywords (same names, same meaning); see the module docstring for the sources."""
 
-    learning_rate: float = Field(5e-4, gt=0, description="Adam step size (highway-env's published 5e-4)")
-    n_steps: int = Field(
-        128, ge=2, description="steps per rollout before each update (highway-env's 64 * 12 // 6 = 128, one env)"
+    learning_rate: Real = Field(
+        5e-4, gt=0, le=MAX_LEARNING_RATE, description="Adam step size (highway-env's published 5e-4)"
     )
-    batch_size: int = Field(64, ge=2, description="minibatch size (highway-env's 64; SB3's default)")
-    n_epochs: int = Field(10, ge=1, description="passes over each rollout (highway-env's 10; SB3's default)")
-    gamma: float = Field(
+    n_steps: Integer = Field(
+        128,
+        ge=2,
+        le=MAX_BUFFER_SIZE,
+        description="steps per rollout before each update (highway-env's 64 * 12 // 6 = 128, one env)",
+    )
+    batch_size: Integer = Field(
+        64, ge=2, le=MAX_BUFFER_SIZE, description="minibatch size (highway-env's 64; SB3's default)"
+    )
+    n_epochs: Integer = Field(
+        10, ge=1, le=1000, description="passes over each rollout (highway-env's 10; SB3's default)"
+    )
+    gamma: Real = Field(
         0.99,
         ge=0,
         le=1,
         description="discount; 0.99 as for DQN (baselines/dqn_config.py): a lap is ~110 decisions, "
         "highway-env's 0.8 looks only ~5 ahead",
     )
-    gae_lambda: float = Field(0.95, ge=0, le=1, description="GAE lambda (SB3's default 0.95)")
-    clip_range: float = Field(0.2, gt=0, description="policy clipping (SB3's default 0.2)")
-    ent_coef: float = Field(0.0, ge=0, description="entropy bonus (SB3's default 0.0)")
-    vf_coef: float = Field(0.5, ge=0, description="value loss weight (SB3's default 0.5)")
-    max_grad_norm: float = Field(0.5, gt=0, description="gradient clipping norm (SB3's default 0.5)")
+    gae_lambda: Real = Field(0.95, ge=0, le=1, description="GAE lambda (SB3's default 0.95)")
+    clip_range: Real = Field(
+        0.2, gt=0, le=1, description="policy clipping (SB3's default 0.2; a ratio clipped beyond 1 +- 1 clips nothing)"
+    )
+    ent_coef: Real = Field(
+        0.0, ge=0, le=100, description="entropy bonus (SB3's default 0.0; at most 100: the policy loss is order 1)"
+    )
+    vf_coef: Real = Field(
+        0.5, ge=0, le=100, description="value loss weight (SB3's default 0.5; at most 100, as ent_coef)"
+    )
+    max_grad_norm: Real = Field(0.5, gt=0, le=MAX_GRAD_NORM, description="gradient clipping norm (SB3's default 0.5)")
     policy_kwargs: PolicyKwargs = Field(
         default_factory=PolicyKwargs,
         description="network shape: net_arch [256, 256] gives pi and vf each [256, 256], highway-env's",
     )
-    torch_num_threads: int | None = Field(
-        1, ge=1, description="torch.set_num_threads for this process, as DqnConfig's (one thread is fastest here)"
+    torch_num_threads: Integer | None = Field(
+        1,
+        ge=1,
+        le=MAX_THREADS,
+        description="torch.set_num_threads for this process, as DqnConfig's (one thread is fastest here)",
     )
 
     @model_validator(mode="after")

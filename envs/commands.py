@@ -6,7 +6,6 @@ import numpy as np
 
 from icarus_common.errors import short_repr
 
-
 ACCELERATIONS_FTPS2: tuple[float, ...] = (-20.0, -10.0, -5.0, 0.0, 5.0, 10.0, 20.0)
 """Paper section 3: decelerate at 20, 10 or 5 ft/s^2, no acceleration, accelerate at 5, 10 or 20 ft/s^2.
 Action index i of ``pharos-accel-v0`` means ``ACCELERATIONS_FTPS2[i]``."""

@@ -19,7 +19,7 @@ from pydantic import Field, StrictBool, StrictStr, model_validator
 
 from envs.percepts import MAX_SPEED_FTPS, MULTILANE_PERCEPTS, SINGLE_LANE_PERCEPTS, check_percept_names
 from envs.sensors import ROAD_SENSORS, SENSOR_PERCEPTS
-from envs.traffic import CAR_LENGTH_FT, FT_PER_MILE, TRAFFIC_PRESETS, most_zombies
+from envs.traffic import CAR_LENGTH_FT, FT_PER_MILE, most_zombies
 from icarus_common.errors import ConfigError, Integer, Real, StrictModel, short_repr
 
 MIN_ZOMBIE_START_FT = 20.0
@@ -418,7 +418,10 @@ class MultilaneConfig(PharosConfig):
         3, ge=1, le=MAX_LANES, description="parallel lanes, 0 = leftmost. Paper silent, chosen here"
     )
     initial_lane: Integer | None = Field(
-        None, ge=0, le=MAX_LANES - 1, description="the robot's start lane, below lanes_count; None: the rightmost. Chosen here"
+        None,
+        ge=0,
+        le=MAX_LANES - 1,
+        description="the robot's start lane, below lanes_count; None: the rightmost. Chosen here",
     )
 
     @model_validator(mode="after")

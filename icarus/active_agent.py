@@ -44,7 +44,7 @@ import numpy as np
 from pydantic import Field
 
 from icarus.agent import Icarus
-from icarus.config import DEFAULTS, IcarusConfig, Integer, Real, check_arguments
+from icarus.config import DEFAULTS, MAX_DELTA, IcarusConfig, Integer, Real, check_arguments
 from icarus.interface import BinSpec
 from icarus.policy import EpsilonGreedyPolicy
 from icarus_common.sb3_surface import env_attribute
@@ -63,6 +63,7 @@ class ActiveIcarusConfig(IcarusConfig):
     aliasing_threshold: Real = Field(
         1.0,
         ge=0.0,
+        le=MAX_DELTA,
         description="an update lowering Q(x, a) by more than this, on an outcome differing from the recorded "
         "one, marks x inconsistent. 1.0: chosen here, the command filter's penalty (a collision costs 10; a "
         "decision's progress is about 0.3), so ordinary traffic noise does not suppress",
@@ -70,6 +71,7 @@ class ActiveIcarusConfig(IcarusConfig):
     aliasing_count: Integer = Field(
         1,
         ge=1,
+        le=10**9,
         description="inconsistencies of a state before it is suppressed. 1: Lion suppresses on the first",
     )
 

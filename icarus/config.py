@@ -33,6 +33,17 @@ from icarus_common.errors import Integer, Real, StrictModel, validate_model
 
 PLANNING_METHODS = ("prioritized_sweeping", "dyna", "none")
 
+MAX_PLANNING_LIMIT = 100_000
+"""Most planning updates per real step: 100,000 sweeps at ~3 us each (benchmarks/planning_speed.py) is
+0.3 s a step; a 30-digit limit made dyna plan forever."""
+
+MAX_DELTA = 1e6
+"""Largest queueing threshold: no prediction difference exceeds the largest env reward weight (1e6)."""
+
+MAX_PERCEPT = 1e12
+"""Largest magnitude of a uniform bin's end: percepts are feet, ft/s and seconds (1e12 ft is 7 AU);
+with ends of 1e308, high - low overflowed to infinity."""
+
 
 #: re-exported: the one pair of number types every config model uses (icarus_common.errors)
 __all__ = ["BinSpecField", "IcarusConfig", "Integer", "Real", "UniformBins", "check_arguments", "check_seed"]
@@ -41,8 +52,8 @@ __all__ = ["BinSpecField", "IcarusConfig", "Integer", "Real", "UniformBins", "ch
 class UniformBins(StrictModel):
     """``{low, high, bins}``: ``bins`` equal-width bins between ``low`` and ``high``."""
 
-    low: Real
-    high: Real
+    low: Real = Field(ge=-MAX_PERCEPT, le=MAX_PERCEPT)
+    high: Real = Field(ge=-MAX_PERCEPT, le=MAX_PERCEPT)
     bins: Integer = Field(ge=1, le=100_000)
 
     @model_validator(mode="after")
@@ -95,6 +106,7 @@ class IcarusConfig(StrictModel):
     planning_limit: Integer = Field(
         10,
         ge=0,
+        le=MAX_PLANNING_LIMIT,
         description="most updates after each real step ('limit' in Figure 1 step 3.7; for dyna exactly this "
         "many). 10: chosen here, the paper gives no value; 10 sweeps cost ~3 us each "
         "(benchmarks/planning_speed.py)",
@@ -102,6 +114,7 @@ class IcarusConfig(StrictModel):
     delta: Real = Field(
         1e-4,
         ge=0.0,
+        le=MAX_DELTA,
         description="queueing threshold of Figure 1 step 3.6: a pair is queued when its prediction difference "
         "exceeds it. 1e-4: chosen here (Moore & Atkeson ask for 'a small threshold'), well below the reward "
         "scale of Pharos/R (order 1) while skipping float noise",

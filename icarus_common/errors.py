@@ -31,7 +31,7 @@ MAX_QUOTED = 200
 
 #: a message starting with one of these reads on from the key ("agent.alpha must be ..."); any other
 #: after a colon ("agent.discretizer: percept 'speed' ...")
-PREDICATE_STARTS = ("must ", "is ", "are ", "has ", "needs ", "gives ", "cannot ", "(")
+PREDICATE_STARTS = ("must ", "is ", "are ", "has ", "lists ", "needs ", "gives ", "(")
 
 
 def _cut(text: str, limit: int = 80) -> str:
@@ -184,12 +184,10 @@ def _locate(model: type[BaseModel], loc: tuple) -> _Place:
             args = typing.get_args(bare_annotation(place.container))
             place.dict_key = args[0] if args else Any
             continue
-        member = _union_member(bare, part)
-        if member is not None:
-            place.annotation, place.metadata = member, []
-            bare = bare_annotation(member)
-            if isinstance(part, str) and not _is_model(bare):
-                continue  # a union's tag (``uniform``), not a key
+        member = _union_member(place.annotation, part)
+        if member is not None:  # a tagged union's tag (``uniform``), not a key
+            place.annotation, place.metadata = member, constraints_of(member)
+            continue
         if _is_model(bare):
             field = _field(bare, part)
             place.model = bare
@@ -214,17 +212,16 @@ def _locate(model: type[BaseModel], loc: tuple) -> _Place:
 _TAGS = {"int", "float", "str", "bool", "list", "dict", "none"}
 
 
-def _union_member(bare: Any, part: object) -> Any:
+def _union_member(annotation: Any, part: object) -> Any:
     """The member of a tagged union (``Tag("uniform")``) that ``part`` names, else None."""
-    if typing.get_origin(bare) not in (typing.Union, types.UnionType) or not isinstance(part, str):
+    while typing.get_origin(annotation) is typing.Annotated:
+        annotation = typing.get_args(annotation)[0]
+    if typing.get_origin(annotation) not in (typing.Union, types.UnionType) or not isinstance(part, str):
         return None
-    for member in typing.get_args(bare):
+    for member in typing.get_args(annotation):
         for entry in getattr(member, "__metadata__", ()):
             if getattr(entry, "tag", None) == part:
                 return member
-        inner = bare_annotation(member)
-        if _is_model(inner) and (part == inner.__name__ or _field(inner, part) is not None):
-            return member if part == inner.__name__ else None
     return None
 
 
@@ -260,7 +257,7 @@ _KNOWN_KINDS = _RANGE_ERRORS | {
     "finite_number", "float_type", "float_parsing", "int_type", "int_parsing", "int_from_float", "bool_type",
     "bool_parsing", "string_type", "literal_error", "too_short", "too_long", "list_type", "dict_type",
     "model_type", "model_attributes_type", "union_tag_invalid", "union_tag_not_found", "enum", "tuple_type",
-    "is_instance_of", "none_required", "int_from_float", "greater_than", "multiple_of",
+    "is_instance_of", "none_required", "greater_than", "multiple_of",
 }  # fmt: skip
 
 

@@ -16,13 +16,13 @@ from typing import Annotated, Any, ClassVar, Literal
 from pydantic import Field, StrictStr, ValidationError, field_validator, model_validator
 
 from envs.env_config import (
+    MAX_REWARD_WEIGHT,
+    MIN_SPEED_LIMIT_FTPS,
     V1_TIME_REWARD,
     ActivePerceptionConfig,
     Integer,
     Number,
     PharosConfig,
-    MAX_REWARD_WEIGHT,
-    MIN_SPEED_LIMIT_FTPS,
     SpeedLimitFtps,
     TrafficConfig,
     check_active_task,

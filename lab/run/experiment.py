@@ -318,7 +318,7 @@ def build_agent(config: ExperimentConfig, env: gym.Env):
     except (ValueError, TypeError, OverflowError, KeyError) as error:
         text = str(error) if not isinstance(error, KeyError) else f"unknown name {short_repr(error.args[0])}"
         key = "agent.discretizer" if "discretizer" in text or text.startswith(("a Q-table", "a Box")) else "agent"
-        raise ConfigError(f"{text} (env {config.env.id})", key=key, source=config._source) from None
+        raise ConfigError(text, key=key, source=config._source) from None
     except MemoryError:
         raise ConfigError(
             "the agent does not fit in memory; use fewer discretiser bins", key="agent", source=config._source

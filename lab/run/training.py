@@ -27,7 +27,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 
 from icarus_common.atomic import atomic_write_text
-from icarus_common.errors import ConfigError, UserError
+from icarus_common.errors import UserError
 from lab.measure.evaluation import load_agent
 from lab.run import seeding
 from lab.run.callbacks import (

@@ -83,30 +83,49 @@ def test_every_key_reaches_sb3s_dqn_under_its_own_name():
 
 
 @pytest.mark.parametrize(
-    ("agent", "key", "words"),
+    ("agent", "key", "message"),
     [
-        ({"learning_rat": 1e-3}, "agent.learning_rat", "did you mean 'learning_rate'"),
-        ({"policy": "CnnPolicy"}, "agent.policy", "unknown key"),
+        ({"learning_rat": 1e-3}, "agent.learning_rat", "is an unknown key; did you mean 'learning_rate'?"),
+        ({"policy": "CnnPolicy"}, "agent.policy", "is an unknown key; did you mean 'policy_kwargs'?"),
         (
             {"policy_kwargs": {"net_arch": [64], "features_extractor_class": "X"}},
             "agent.policy_kwargs.features_extractor_class",
-            "allowed keys: activation_fn, net_arch",
+            "is an unknown key; allowed keys: net_arch, activation_fn",
         ),
-        ({"policy_kwargs": {"net_arch": [64, 0]}}, "agent.policy_kwargs.net_arch", "at least 1"),
-        ({"policy_kwargs": {"activation_fn": "sigmoid"}}, "agent.policy_kwargs.activation_fn", "relu"),
-        ({"gamma": 1.5}, "agent.gamma", "less than or equal to 1"),
-        ({"gradient_steps": 0}, "agent.gradient_steps", "never train"),
-        ({"train_freq": [4, "lap"]}, "agent.train_freq", ""),
-        ({"buffer_size": "big"}, "agent.buffer_size", "integer"),
-        ({"exploration_initial_eps": 0.1, "exploration_final_eps": 0.5}, "agent", "above exploration_initial_eps"),
+        (
+            {"policy_kwargs": {"net_arch": [64, 0]}},
+            "agent.policy_kwargs.net_arch",
+            ": every layer size must be at least 1, got [64, 0]",
+        ),
+        (
+            {"policy_kwargs": {"activation_fn": "sigmoid"}},
+            "agent.policy_kwargs.activation_fn",
+            "must be one of 'relu', 'tanh', 'elu', 'leaky_relu', got 'sigmoid'",
+        ),
+        ({"gamma": 1.5}, "agent.gamma", "must be in [0, 1], got 1.5"),
+        (
+            {"gradient_steps": 0},
+            "agent.gradient_steps",
+            "must be at least 1, or -1 (as many as env steps); 0 would never train",
+        ),
+        (
+            {"train_freq": [4, "lap"]},
+            "agent.train_freq",
+            "must be an integer N or a pair [N, 'step' | 'episode'], got [4, 'lap']",
+        ),
+        ({"buffer_size": "big"}, "agent.buffer_size", "must be an integer in [1, 10000000], got 'big'"),
+        (
+            {"exploration_initial_eps": 0.1, "exploration_final_eps": 0.5},
+            "agent",
+            ": exploration_final_eps (0.5) is above exploration_initial_eps (0.1)",
+        ),
     ],
 )
-def test_a_bad_dqn_key_or_value_is_a_config_error_naming_it(agent, key, words):
+def test_a_bad_dqn_key_or_value_is_a_config_error_naming_it(agent, key, message):
     with pytest.raises(ConfigError) as error:
         validate_experiment(experiment(agent), source="dqn.yaml", check_env=False)
     assert error.value.key == key
-    assert words in str(error.value)
-    assert str(error.value).startswith(f"dqn.yaml: {key}: ")
+    assert str(error.value) == f"dqn.yaml: {key}{'' if message.startswith(':') else ' '}{message}"
 
 
 def test_a_bad_key_is_a_one_line_cli_error_not_a_traceback(tmp_path, capsys):
@@ -116,7 +135,7 @@ def test_a_bad_key_is_a_one_line_cli_error_not_a_traceback(tmp_path, capsys):
     path.write_text("name: t\nagent: {algorithm: dqn, target_update: 5}\nbudget: {timesteps: 10}\n")
     assert main(["train", str(path), "--out", str(tmp_path / "run"), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "agent.target_update: unknown key" in err[0] and "target_update_interval" in err[0]
+    assert len(err) == 1 and "agent.target_update is an unknown key" in err[0] and "target_update_interval" in err[0]
     assert not (tmp_path / "run").exists()
 
 

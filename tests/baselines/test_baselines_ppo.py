@@ -46,9 +46,9 @@ def test_ppo_trains_into_a_run_folder_reproducibly_and_evaluates(tmp_path):
 def test_ppo_config_errors_name_the_key(tmp_path, capsys):
     assert PpoConfig().sb3_kwargs()["n_steps"] == 128
     for agent, message in (
-        ({**SMALL, "n_step": 64}, "agent.n_step: unknown key (did you mean 'n_steps'?)"),
+        ({**SMALL, "n_step": 64}, "agent.n_step is an unknown key; did you mean 'n_steps'?"),
         ({**SMALL, "batch_size": 128}, "batch_size (128) is larger than a rollout (n_steps 64)"),
-        ({**SMALL, "gamma": 1.5}, "agent.gamma: Input should be less than or equal to 1"),
+        ({**SMALL, "gamma": 1.5}, "agent.gamma must be in [0, 1]"),
     ):
         assert main(["train", str(write_config(tmp_path, agent)), "--out", str(tmp_path / "x")]) == 2
         err = capsys.readouterr().err

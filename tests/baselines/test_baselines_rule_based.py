@@ -150,7 +150,7 @@ def test_save_and_load_round_trip_and_bad_files_are_user_errors(tmp_path):
     with pytest.raises(UserError, match="not a rule_based driver file"):
         RuleBasedDriver.load(tmp_path / "bad.json", env)
     (tmp_path / "other.json").write_text('{"format": "icarus-rule-based", "version": 1, "config": {"headway": 1}}')
-    with pytest.raises(ConfigError, match="config.headway: unknown key"):
+    with pytest.raises(ConfigError, match="config.headway is an unknown key"):
         RuleBasedDriver.load(tmp_path / "other.json", env)
 
 

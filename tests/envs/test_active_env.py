@@ -1,12 +1,11 @@
 """pharos-multilane-active-v0: requests as actions on pharos-multilane-v1's road, traffic and dynamics."""
 
 import json
+import re
 import warnings
 
 import gymnasium as gym
 import numpy as np
-import re
-
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env

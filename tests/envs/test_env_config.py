@@ -57,7 +57,7 @@ def test_unknown_key_without_close_match_lists_valid_keys():
         ),
         (
             {"zombies": {"desired_speeds_ftps": [50, 0]}},
-            "zombies.desired_speeds_ftps.0 must be in (0, 131.234], got 0",
+            "zombies.desired_speeds_ftps.1 must be in (0, 131.234], got 0",
         ),
         ({"zombies": "none"}, "zombies must be a mapping, got 'none'"),
         ({"progress_reward": -1.0}, "progress_reward must be in [0, 1000000], got -1.0"),

@@ -33,8 +33,8 @@ def frozen_lake(slippery: bool = True) -> gym.Env:
         ({"delta": -1e-3}, "delta must be >= 0, got -0.001"),
         ({"model": "gaussian"}, "model must be one of 'deterministic', 'counts', got 'gaussian'"),
         ({"seed": -3}, "seed must be None or an integer >= 0, got -3"),
-        ({"alpha": "0.1"}, "alpha must be a number, got '0.1'"),
-        ({"gamma": float("nan")}, "gamma must be finite, got nan"),
+        ({"alpha": "0.1"}, "alpha must be a finite number in (0, 1], got '0.1'"),
+        ({"gamma": float("nan")}, "gamma must be a finite number in [0, 1], got nan"),
     ],
 )
 def test_bad_hyperparameters_say_what_is_allowed(kwargs, message):
@@ -106,24 +106,23 @@ def test_from_config_builds_the_agent_with_discretizer_specs():
 @pytest.mark.parametrize(
     ("config", "message"),
     [
-        ({"alpha": 2}, "exp.yaml: agent.alpha: Input should be less than or equal to 1 (got 2)"),
+        ({"alpha": 2}, "exp.yaml: agent.alpha must be in (0, 1], got 2"),
         (
             {"planing": "dyna"},
-            "exp.yaml: agent.planing: unknown key (did you mean 'planning'?); allowed keys: "
-            "alpha, bias_from_past_experience, delta, discretizer, epsilon, gamma, model, planning, planning_limit",
+            "exp.yaml: agent.planing is an unknown key; did you mean 'planning'?",
         ),
         (
             {"discretizer": {"speed": [0, 10, 5]}},
-            "exp.yaml: agent.discretizer: Value error, percept 'speed': bin edges must be strictly increasing, "
+            "exp.yaml: agent.discretizer: percept 'speed': bin edges must be strictly increasing, "
             "got [0.0, 10.0, 5.0]",
         ),
         (
             {"discretizer": {"speed": {"low": 0, "high": 10, "bins": 0}}},
-            "exp.yaml: agent.discretizer.speed.uniform.bins: Input should be greater than or equal to 1 (got 0)",
+            "exp.yaml: agent.discretizer.speed.bins must be an integer in [1, 100000], got 0",
         ),
         (
             {"discretizer": {"speed": {"low": 0, "hi": 10, "bins": 2}}},
-            "exp.yaml: agent.discretizer.speed.uniform.high: Field required",
+            "exp.yaml: agent.discretizer.speed.hi is an unknown key; did you mean 'high'?",
         ),
     ],
 )

@@ -80,7 +80,7 @@ def test_compare_config_errors(tmp_path, capsys):
     assert err.startswith(f"icarus: error: {path}: ") and "reference 'expert' is not one of the methods" in err
     path.write_text(TINY.replace("agent.learning_starts=50", "agent.learning_stars=50"))
     assert main(["compare", str(path)]) == 2
-    assert "agent.learning_stars: unknown key (did you mean 'learning_starts'?)" in capsys.readouterr().err
+    assert "agent.learning_stars is an unknown key; did you mean 'learning_starts'?" in capsys.readouterr().err
 
 
 def test_ratio_of_dqn_to_icarus_steps():

@@ -255,7 +255,7 @@ def test_ablation_trains_a_new_row_re_measures_a_trained_one_and_tabulates(tmp_p
     assert (tmp_path / "reproduce" / "2" / "table.md").exists()  # the baseline's first seeds
     # A row with a bad key is refused before anything is trained or written.
     bad = AblationConfig(runs=2, rows={"typo": ["agent.epsilonn=0.2"]})
-    with pytest.raises(ConfigError, match="agent.epsilonn: unknown key"):
+    with pytest.raises(ConfigError, match="agent.epsilonn is an unknown key"):
         ablation(config, base, bad, tmp_path / "bad", baseline=baseline)
     assert not (tmp_path / "bad").exists()
 

@@ -46,19 +46,19 @@ def test_minimal_file_fills_defaults_and_round_trips(tmp_path):
 def test_unknown_key_names_path_and_suggests(tmp_path):
     path = write(tmp_path, MINIMAL.replace("algorithm: icarus", "algorithm: icarus\n  alpah: 0.3"))
     message = error_of(path)
-    assert message.startswith(f"{path}: agent.alpah: unknown key (did you mean 'alpha'?); allowed keys: ")
+    assert message.startswith(f"{path}: agent.alpah is an unknown key; did you mean 'alpha'?")
     top = write(tmp_path, MINIMAL + "sed: 3\n", "top.yaml")
-    assert error_of(top).startswith(f"{top}: sed: unknown key (did you mean 'seed'?)")
+    assert error_of(top).startswith(f"{top}: sed is an unknown key; did you mean 'seed'?")
 
 
 def test_wrong_type_and_out_of_range(tmp_path):
     path = write(tmp_path, MINIMAL)
-    assert error_of(path, ["agent.alpha=3"]) == f"{path}: agent.alpha: Input should be less than or equal to 1 (got 3)"
-    assert "agent.gamma: Input should be a valid number" in error_of(path, ["agent.gamma=fast"])
+    assert error_of(path, ["agent.alpha=3"]) == f"{path}: agent.alpha must be in (0, 1], got 3"
+    assert "agent.gamma must be a finite number in [0, 1], got 'fast'" in error_of(path, ["agent.gamma=fast"])
     assert error_of(path, ["budget.timesteps=0"]).startswith(
-        f"{path}: budget.timesteps: Input should be greater than 0"
+        f"{path}: budget.timesteps must be an integer > 0, got 0"
     )
-    assert "agent.planning: Input should be 'prioritized_sweeping', 'dyna' or 'none'" in error_of(
+    assert "agent.planning must be one of 'prioritized_sweeping', 'dyna', 'none', got" in error_of(
         path, ["agent.planning=magic"]
     )
 
@@ -74,7 +74,7 @@ def test_unknown_algorithm_and_env_typo_fail_at_load(tmp_path):
         f"{path}: agent.algorithm: unknown algorithm 'a2c'; allowed: "
     )
     message = error_of(path, ["env.config.speed_limt_ftps=50"])
-    assert message.startswith(f"{path}: env.config: ") and "speed_limt_ftps" in message
+    assert message == f"{path}: env.config.speed_limt_ftps is an unknown key; did you mean 'speed_limit_ftps'?"
     assert "env.id" in error_of(path, ["env.id=pharos-nothing-v0"])
 
 
@@ -97,7 +97,7 @@ def test_cli_reports_config_errors_in_one_line_with_status_2(tmp_path, capsys):
     status = main(["train", str(path), "--set", "agent.alpha=-1", "--out", str(tmp_path / "run")])
     captured = capsys.readouterr()
     assert status == 2
-    assert captured.err == f"icarus: error: {path}: agent.alpha: Input should be greater than 0 (got -1)\n"
+    assert captured.err == f"icarus: error: {path}: agent.alpha must be in (0, 1], got -1\n"
     assert not (tmp_path / "run").exists()
 
 
@@ -110,7 +110,7 @@ def test_console_script_exit_status_and_no_traceback(tmp_path):
     assert "Traceback" not in result.stderr
     assert (
         result.stderr.strip()
-        == f"icarus: error: {path}: agent.epsilon: Input should be less than or equal to 1 (got 2)"
+        == f"icarus: error: {path}: agent.epsilon must be in [0, 1], got 2"
     )
 
 
@@ -169,11 +169,11 @@ def test_bad_base_files_are_one_line_errors(tmp_path):
     )
     assert (
         error_of(write(tmp_path, "base: 5\nname: d\n", "d.yaml"))
-        == f"{tmp_path / 'd.yaml'}: base: must name a file, got 5"
+        == f"{tmp_path / 'd.yaml'}: base must name a file, got 5"
     )
     write(tmp_path, MINIMAL, "base.yaml")
     assert error_of(write(tmp_path, "base: base.yaml\nname: e\nagent: {alpha: 7}\n", "e.yaml")) == (
-        f"{tmp_path / 'e.yaml'}: agent.alpha: Input should be less than or equal to 1 (got 7)"
+        f"{tmp_path / 'e.yaml'}: agent.alpha must be in (0, 1], got 7"
     )
 
 

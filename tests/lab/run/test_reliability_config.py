@@ -171,15 +171,18 @@ def run_cli(capsys, tmp_path, *arguments):
          "50,000,000 entries; use fewer discretiser bins"),
         ("seed=" + "1" * 5000, "--set: not valid YAML: an integer of more than 4300 digits (no config value needs "
          "one)"),
-        ("env.config.progress_reward=.nan", "configs/accel.yaml: env.config: progress_reward must be a "
-         "finite number, got nan"),
-        ("env.config.progress_reward=-.inf", "configs/accel.yaml: env.config: progress_reward must be "
-         "a finite number, got -inf"),
-        ("env.config.zombies.spacing_ft=.nan", "configs/accel.yaml: env.config: zombies.spacing_ft "
-         "must be a finite number, got nan"),
-        ("env.config.max_lap_time_s=.nan", "configs/accel.yaml: env.config: max_lap_time_s must be a "
-         "finite number, got nan"),
-        ("agent.alpha=.nan", "configs/accel.yaml: agent.alpha: Input should be less than or equal to 1 (got nan)"),
+        ("env.config.progress_reward=.nan", "configs/accel.yaml: env.config.progress_reward must be a finite number "
+         "in [0, 1000000], got nan"),
+        ("env.config.progress_reward=-.inf", "configs/accel.yaml: env.config.progress_reward must be a finite number "
+         "in [0, 1000000], got -inf"),
+        ("env.config.zombies.spacing_ft=.nan", "configs/accel.yaml: env.config.zombies.spacing_ft must be a finite "
+         "number in [20, 1000000], got nan"),
+        ("env.config.max_lap_time_s=.nan", "configs/accel.yaml: env.config.max_lap_time_s must be a finite number "
+         "in (0, 3600], got nan"),
+        ("agent.alpha=.nan", "configs/accel.yaml: agent.alpha must be a finite number in (0, 1], got nan"),
+        # a control character in --set was a yaml.reader.ReaderError traceback
+        ("agent.alpha=1\x00", "--set: not valid YAML (character 2): the control character #x0000 is not allowed "
+         "in a config"),
     ],
 )  # fmt: skip
 def test_cli_mistakes_are_one_line_before_any_run_folder(capsys, tmp_path, override, message):

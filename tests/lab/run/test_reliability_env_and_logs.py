@@ -29,7 +29,7 @@ from lab.run.trajectory_log import TrajectoryWriter, read_trajectory
 def test_work_per_step_is_bounded_at_construction(config, key):
     with pytest.raises(ValueError) as caught:
         gym.make("pharos-accel-v0", config=config)
-    assert f"'{key}'" in str(caught.value) and "\n" not in str(caught.value)
+    assert str(caught.value).startswith(f"{key} ") and "\n" not in str(caught.value)
 
 
 def test_an_infinite_action_is_a_value_error():
