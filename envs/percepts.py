@@ -45,7 +45,7 @@ def check_percept_names(names: object, allowed: tuple[str, ...]) -> None:
         if name not in allowed:
             hint = "" if name not in PERCEPT_DESCRIPTIONS else " (multi-lane only)"
             raise ConfigError(
-                f"has an unknown percept {short_repr(name)}{hint}; choose from {list(allowed)}", key="percepts"
+                f"has an unknown percept {short_repr(name, 80)}{hint}; choose from {list(allowed)}", key="percepts"
             )
     if len(set(names)) != len(names):
         raise ConfigError(f"lists a percept twice: {short_repr(names)}", key="percepts")

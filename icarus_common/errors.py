@@ -230,9 +230,14 @@ def _is_model(annotation: Any) -> bool:
 
 
 def _field(model: type[BaseModel], name: object) -> FieldInfo | None:
+    """``model``'s field ``name``, or a subclass's (a list of a base model holds its subclasses)."""
     for field_name, field in model.model_fields.items():
         if name in (field_name, field.alias):
             return field
+    for subclass in model.__subclasses__():
+        found = _field(subclass, name)
+        if found is not None:
+            return found
     return None
 
 

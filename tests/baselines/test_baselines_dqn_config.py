@@ -94,8 +94,8 @@ def test_every_key_reaches_sb3s_dqn_under_its_own_name():
         ),
         (
             {"policy_kwargs": {"net_arch": [64, 0]}},
-            "agent.policy_kwargs.net_arch",
-            ": every layer size must be at least 1, got [64, 0]",
+            "agent.policy_kwargs.net_arch.1",
+            "must be an integer in [1, 4096], got 0",
         ),
         (
             {"policy_kwargs": {"activation_fn": "sigmoid"}},
@@ -113,7 +113,7 @@ def test_every_key_reaches_sb3s_dqn_under_its_own_name():
             "agent.train_freq",
             "must be an integer N or a pair [N, 'step' | 'episode'], got [4, 'lap']",
         ),
-        ({"buffer_size": "big"}, "agent.buffer_size", "must be an integer in [1, 10000000], got 'big'"),
+        ({"buffer_size": "big"}, "agent.buffer_size", "must be an integer in (0, 10000000], got 'big'"),
         (
             {"exploration_initial_eps": 0.1, "exploration_final_eps": 0.5},
             "agent",

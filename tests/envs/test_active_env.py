@@ -111,14 +111,23 @@ def test_request_time_moves_the_traffic_and_counts_in_the_lap():
 @pytest.mark.parametrize(
     "config, message",
     [
-        ({"active_perception": {"max_requests": -1}}, re.escape("active_perception.max_requests must be an integer in [0, 32], got -1")),
-        ({"active_perception": {"request_reward": 0.5}}, re.escape("active_perception.request_reward must be in [-1000000, 0], got 0.5")),
+        (
+            {"active_perception": {"max_requests": -1}},
+            re.escape("active_perception.max_requests must be an integer in [0, 32], got -1"),
+        ),
+        (
+            {"active_perception": {"request_reward": 0.5}},
+            re.escape("active_perception.request_reward must be in [-1000000, 0], got 0.5"),
+        ),
         (
             {"active_perception": {"sensors": ["radar"]}},
             "active_perception.sensors has an unknown sensor 'radar'; choose from",
         ),
         ({"active_perception": {"sensors": ["ahead_left", "ahead_left"]}}, "lists a sensor twice"),
-        ({"active_perception": {"sensors": []}}, re.escape("active_perception.sensors must be a non-empty list of names, got []")),
+        (
+            {"active_perception": {"sensors": []}},
+            re.escape("active_perception.sensors must be a non-empty list of names, got []"),
+        ),
         ({"active_perception": {"request_time_s": 0.05}}, "must be a whole number of physics frames"),
         ({"active_perception": {"colour": 1}}, "active_perception.colour"),
         ({"percepts": ["speed", "gap_ahead"]}, "percepts is not used by pharos-multilane-active-v0"),

@@ -39,9 +39,7 @@ def test_a_key_that_is_not_a_string_is_an_unknown_key():
 
 def test_unknown_key_without_close_match_lists_valid_keys():
     message = error("pharos-accel-v0", {"observation": {"type": "Kinematics"}})
-    assert message.startswith(
-        "observation is an unknown key; allowed keys: simulation_frequency, policy_frequency, "
-    )
+    assert message.startswith("observation is an unknown key; allowed keys: simulation_frequency, policy_frequency, ")
     assert "lanes_count" in error("pharos-accel-v0", {"lanes_count": 2})  # multi-lane only key
 
 
@@ -82,8 +80,7 @@ def test_unknown_key_without_close_match_lists_valid_keys():
         ),
         (
             {"zombies": {"count": 4}, "segment_length_ft": 3400.0},
-            "zombies.spacing_ft: 4 zombies from 400 ft every 1000 ft reach 3400 ft, "
-            "beyond the 3400 ft segment",
+            "zombies.spacing_ft: 4 zombies from 400 ft every 1000 ft reach 3400 ft, beyond the 3400 ft segment",
         ),
         ({"zombies": {"first_position_ft": 10.0}}, "zombies.first_position_ft must be in [20, 1000000], got 10.0"),
     ],
@@ -94,9 +91,7 @@ def test_out_of_range_values(config, message):
 
 def test_multilane_specific_values():
     assert error("pharos-multilane-v0", {"lanes_count": 0}) == ("lanes_count must be an integer in [1, 8], got 0")
-    assert error("pharos-multilane-v0", {"initial_lane": 3}) == (
-        "initial_lane (3) must be below lanes_count (3)"
-    )
+    assert error("pharos-multilane-v0", {"initial_lane": 3}) == ("initial_lane (3) must be below lanes_count (3)")
     assert error("pharos-multilane-v0", {"percepts": ["speed", "gap_ahead", "gap_ahead"]}) == (
         "percepts lists a percept twice: ['speed', 'gap_ahead', 'gap_ahead']"
     )

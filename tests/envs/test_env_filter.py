@@ -135,7 +135,7 @@ def test_an_index_outside_the_action_space_is_a_caller_error():
         (float("nan"), "nan"),
         (np.float64("inf"), "np.float64(inf)"),
         (np.array([np.inf]), "inf"),
-        (10**5000, "<an integer of 5001 digits>"),
+        (10**5000, "<an integer of 16610 bits>"),
     ],
     ids=["inf", "-inf", "nan", "np.inf", "array_inf", "5001_digits"],
 )

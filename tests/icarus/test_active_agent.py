@@ -115,7 +115,7 @@ def test_save_and_load_keep_the_suppressed_states(tmp_path):
 def test_bad_hyperparameters_and_a_passive_env_are_one_line_errors():
     with pytest.raises(ValueError, match="aliasing must be one of 'suppress', 'none', got 'lion'"):
         agent(aliasing="lion")
-    with pytest.raises(ValueError, match="aliasing_threshold must be >= 0, got -1"):
+    with pytest.raises(ValueError, match=r"aliasing_threshold must be in \[0, 1000000\], got -1"):
         agent(aliasing_threshold=-1)
     with pytest.raises(ValueError, match="needs an active-perception env"):
         ActiveIcarus(gym.make("pharos-multilane-v1"))

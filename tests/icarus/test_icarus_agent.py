@@ -28,9 +28,9 @@ def frozen_lake(slippery: bool = True) -> gym.Env:
         ({"gamma": 1.01}, "gamma must be in [0, 1], got 1.01"),
         ({"epsilon": 2}, "epsilon must be in [0, 1], got 2"),
         ({"planning": "mcts"}, "planning must be one of 'prioritized_sweeping', 'dyna', 'none', got 'mcts'"),
-        ({"planning_limit": -1}, "planning_limit must be an integer >= 0, got -1"),
-        ({"planning_limit": 2.5}, "planning_limit must be an integer >= 0, got 2.5"),
-        ({"delta": -1e-3}, "delta must be >= 0, got -0.001"),
+        ({"planning_limit": -1}, "planning_limit must be an integer in [0, 100000], got -1"),
+        ({"planning_limit": 2.5}, "planning_limit must be an integer in [0, 100000], got 2.5"),
+        ({"delta": -1e-3}, "delta must be in [0, 1000000], got -0.001"),
         ({"model": "gaussian"}, "model must be one of 'deterministic', 'counts', got 'gaussian'"),
         ({"seed": -3}, "seed must be None or an integer >= 0, got -3"),
         ({"alpha": "0.1"}, "alpha must be a finite number in (0, 1], got '0.1'"),
@@ -113,8 +113,7 @@ def test_from_config_builds_the_agent_with_discretizer_specs():
         ),
         (
             {"discretizer": {"speed": [0, 10, 5]}},
-            "exp.yaml: agent.discretizer: percept 'speed': bin edges must be strictly increasing, "
-            "got [0.0, 10.0, 5.0]",
+            "exp.yaml: agent.discretizer: percept 'speed': bin edges must be strictly increasing, got [0.0, 10.0, 5.0]",
         ),
         (
             {"discretizer": {"speed": {"low": 0, "high": 10, "bins": 0}}},

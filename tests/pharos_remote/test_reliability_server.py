@@ -239,8 +239,8 @@ def test_bad_request_timeout_is_a_one_line_error(value, capsys):
     [
         ('{"max_lap_time_s": ' + "9" * 5000 + "}", "--env-config: not valid JSON: an integer of more than 4300 digits"),
         ("[" * 30000 + "]" * 30000, "--env-config: not valid JSON: nested too deeply"),
-        ('{"policy_frequency": 1e-300}', "cannot serve 'pharos-accel-v0': ValueError: policy_frequency "
-         "must be >= 0.001 and <= 1000, got 1e-300"),
+        ('{"policy_frequency": 1e-300}', "cannot serve 'pharos-accel-v0': ConfigError: policy_frequency "
+         "must be in [0.001, 1000], got 1e-300"),
     ],
 )  # fmt: skip
 def test_bad_env_configs_on_the_command_line_are_one_line(env_config, message, capsys):

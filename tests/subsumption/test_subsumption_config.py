@@ -83,7 +83,7 @@ def test_compare_file_names_every_method_of_the_issue():
         (
             ACCELERATION + "\n    - {name: b, type: icarus, channel: sideways, percepts: [gap_ahead]}",
             "agent.layers.1.channel",
-            "'longitudinal' or 'lateral'",
+            "must be one of 'longitudinal', 'lateral', got 'sideways'",
         ),
         (
             "    - {name: a, type: icarus, channel: lateral, percepts: [gap_ahead, gap_ahead_lft]}",
@@ -98,12 +98,12 @@ def test_compare_file_names_every_method_of_the_issue():
         (
             "    - {name: a, type: icarus, channel: lateral, percepts: [gap_ahead], learner: {alpha: 2}}",
             "agent.layers.0.learner.alpha",
-            "less than or equal to 1",
+            "must be in (0, 1], got 2",
         ),
         (
             "    - {name: a, type: icarus, channel: lateral, percepts: [gap_ahead], rewards: {}}",
             "agent.layers.0.rewards",
-            "unknown key (did you mean 'reward'?)",
+            "is an unknown key; did you mean 'reward'?",
         ),
         ("    - {name: a, type: safety_brake, channel: lateral}", "agent.layers.0.channel", "'longitudinal'"),
         (

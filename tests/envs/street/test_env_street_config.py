@@ -58,18 +58,15 @@ STRAIGHT = {"type": "straight", "length_ft": 100}
         ),
         (
             {"road": {"preset": "downtown"}},
-            "road.preset must be one of 'intersections', 'closely_spaced', 'bends', 'mixed' or null, "
-            "got 'downtown'",
+            "road.preset must be one of 'intersections', 'closely_spaced', 'bends', 'mixed' or null, got 'downtown'",
         ),
         (
             {"road": {"generate": {"bend_radius_ft": [10, 100]}}},
-            "road.generate.bend_radius_ft gives impossible segments: bend.radius_ft must be "
-            "in [30, 100000], got 10",
+            "road.generate.bend_radius_ft gives impossible segments: bend.radius_ft must be in [30, 100000], got 10",
         ),
         (
             {"road": {"generate": {"blocks": [20, 30]}}},
-            "road.generate.blocks: 20 blocks need at least 7000 ft of road, more than "
-            "'segment_length_ft' (3500)",
+            "road.generate.blocks: 20 blocks need at least 7000 ft of road, more than 'segment_length_ft' (3500)",
         ),
         (
             {**road(STRAIGHT), "percepts": ["speed", "gap_ahead", "light_state"]},

@@ -136,7 +136,7 @@ def test_reproduce_config_errors_are_one_line(tmp_path, capsys):
     config = tmp_path / "reproduce.yaml"
     config.write_text("experiment: accel.yaml\nruns: 0\n")
     assert main(["reproduce", "--config", str(config)]) == 2
-    assert capsys.readouterr().err == f"icarus: error: {config}: runs: Input should be greater than 0 (got 0)\n"
+    assert capsys.readouterr().err == f"icarus: error: {config}: runs must be an integer > 0, got 0\n"
 
 
 def test_claims_average_the_climbs_and_count_overshooting_runs():

@@ -55,9 +55,7 @@ def test_wrong_type_and_out_of_range(tmp_path):
     path = write(tmp_path, MINIMAL)
     assert error_of(path, ["agent.alpha=3"]) == f"{path}: agent.alpha must be in (0, 1], got 3"
     assert "agent.gamma must be a finite number in [0, 1], got 'fast'" in error_of(path, ["agent.gamma=fast"])
-    assert error_of(path, ["budget.timesteps=0"]).startswith(
-        f"{path}: budget.timesteps must be an integer > 0, got 0"
-    )
+    assert error_of(path, ["budget.timesteps=0"]).startswith(f"{path}: budget.timesteps must be an integer > 0, got 0")
     assert "agent.planning must be one of 'prioritized_sweeping', 'dyna', 'none', got" in error_of(
         path, ["agent.planning=magic"]
     )
@@ -108,10 +106,7 @@ def test_console_script_exit_status_and_no_traceback(tmp_path):
     )
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
-    assert (
-        result.stderr.strip()
-        == f"icarus: error: {path}: agent.epsilon must be in [0, 1], got 2"
-    )
+    assert result.stderr.strip() == f"icarus: error: {path}: agent.epsilon must be in [0, 1], got 2"
 
 
 @pytest.mark.parametrize(
