@@ -7,9 +7,8 @@ are driven through; it does not import torch or Stable-Baselines3 (an agent give
 SB3's VecEnv and logger then). The experiment runner is the separate package ``lab``.
 """
 
-__version__ = "0.2.0"
-
 from icarus.agent import Icarus
 from icarus.config import IcarusConfig
+from icarus.version import __version__
 
 __all__ = ["Icarus", "IcarusConfig", "__version__"]

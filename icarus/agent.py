@@ -24,7 +24,6 @@ from typing import Any
 
 import numpy as np
 
-from icarus import __version__
 from icarus.config import DEFAULTS, IcarusConfig, check_arguments, check_seed
 from icarus.dyna import DynaQ, OneStepQLearning
 from icarus.interface import BinSpec, EnvironmentInterface
@@ -32,6 +31,7 @@ from icarus.policy import EpsilonGreedyPolicy
 from icarus.prioritized_sweeping import PrioritizedSweeping
 from icarus.q_table import QTable
 from icarus.save_file import check_arrays, read_agent_file, rebuilding, write_agent_file
+from icarus.version import __version__
 from icarus.world_model import make_world_model
 from icarus_common.errors import validate_model
 from icarus_common.sb3_surface import SB3Surface

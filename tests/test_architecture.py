@@ -103,3 +103,107 @@ def test_predicting_with_a_loaded_icarus_needs_no_torch(tmp_path):
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 0, result.stderr
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _under_type_checking(node: ast.AST, parents: dict) -> bool:
+    """True inside ``if TYPE_CHECKING:`` (annotations only: never imported at run time)."""
+    while node in parents:
+        node = parents[node]
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            return True
+    return False
+
+
+def imported_modules(path: Path, known: set[str]) -> set[str]:
+    """Project modules ``path`` imports anywhere in it (function-level imports too; not under
+    ``TYPE_CHECKING``): ``from a.b import c`` is ``a.b.c`` if that is a module, else ``a.b``."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    parents = {child: node for node in ast.walk(tree) for child in ast.iter_child_nodes(node)}
+    found = set()
+    for node in ast.walk(tree):
+        if _under_type_checking(node, parents):
+            continue
+        if isinstance(node, ast.Import):
+            found |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for alias in node.names:
+                found.add(f"{node.module}.{alias.name}" if f"{node.module}.{alias.name}" in known else node.module)
+    return found & known
+
+
+def import_graph(root: Path = ROOT, packages=PACKAGES) -> dict[str, set[str]]:
+    paths = [path for package in packages for path in (root / package).rglob("*.py")]
+    known = {
+        _module_name(path) if root == ROOT else ".".join(path.relative_to(root).with_suffix("").parts) for path in paths
+    }
+    graph = {}
+    for path in paths:
+        name = ".".join(path.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
+        graph[name] = imported_modules(path, known) - {name}
+    return graph
+
+
+def import_cycles(graph: dict[str, set[str]]) -> set[frozenset[str]]:
+    """Each pair of modules that import each other, directly or through others (Tarjan's strongly
+    connected components of more than one module, reported as their member pairs)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    components = []
+
+    def visit(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for child in sorted(graph.get(node, ())):
+            if child not in index:
+                visit(child)
+                low[node] = min(low[node], low[child])
+            elif child in on_stack:
+                low[node] = min(low[node], index[child])
+        if low[node] == index[node]:
+            component = set()
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.add(member)
+                if member == node:
+                    break
+            if len(component) > 1:
+                components.append(component)
+
+    for node in sorted(graph):
+        if node not in index:
+            visit(node)
+    return {frozenset((a, b)) for component in components for a in component for b in graph[a] & component}
+
+
+#: a cycle being broken elsewhere; strict, so the marker fails the day it is gone
+KNOWN_CYCLES = {frozenset({"lab.run.run_folder", "lab.run.trajectory_log"})}
+
+
+def test_no_module_imports_one_that_imports_it_back():
+    cycles = import_cycles(import_graph()) - KNOWN_CYCLES
+    assert not cycles, sorted(sorted(pair) for pair in cycles)
+
+
+@pytest.mark.xfail(strict=True, reason="lab.run.run_folder <-> lab.run.trajectory_log: being broken on another branch")
+def test_the_run_folder_and_trajectory_log_cycle_is_broken():
+    assert not import_cycles(import_graph()) & KNOWN_CYCLES
+
+
+def test_the_cycle_check_can_fail(tmp_path):
+    package = tmp_path / "pkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "a.py").write_text("from pkg import b\n")
+    (package / "b.py").write_text("def f():\n    from pkg.a import g\n")  # a function-level import counts
+    (package / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from pkg import a\n")
+    graph = import_graph(tmp_path, ("pkg",))
+    assert import_cycles(graph) == {frozenset({"pkg.a", "pkg.b"})}
