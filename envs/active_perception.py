@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium import spaces
 
 from envs.command_filter import FilterResult
-from envs.commands import ACCELERATIONS_FTPS2, LANE_CHANGES
+from envs.commands import ACCELERATIONS_FTPS2, LANE_CHANGES, action_index
 from envs.env_config import MultilaneActiveConfig
 from envs.multilane_task import PharosMultilaneV1Env
 from envs.percepts import MULTILANE_PERCEPTS, PerceptObservation
@@ -163,11 +163,8 @@ class ActivePerception:
     def step(self, action):
         """A command (``0 .. n_commands - 1``) ends the decision as the task's step does; a request
         (``n_commands ..``) reads one sensor."""
-        if isinstance(action, (bool, np.bool_)) or not np.issubdtype(np.asarray(action).dtype, np.integer):
-            raise ValueError(f"action must be an integer index in {self.action_space}, got {action!r}")
-        index = int(action)
-        if not 0 <= index < self.action_space.n:
-            raise ValueError(f"action {action!r} is outside {self.action_space}")
+        self._check_open()
+        index = action_index(action, int(self.action_space.n))
         if index < self.n_commands:
             return self._command(index)
         return self._request(self.sensor_names[index - self.n_commands])

@@ -36,16 +36,20 @@ def encode_command(acceleration_ftps2: float, lane_change: str = "keep", lateral
     return LANE_CHANGES.index(lane_change) * len(ACCELERATIONS_FTPS2) + a
 
 
+def action_index(action: object, n: int) -> int:
+    """``action`` as an int if ``Discrete(n)`` contains it (an int, a NumPy integer or a 0-d integer
+    array, as SB3 passes them), else ValueError: a float such as ``np.float32(1.0)``, a bool or a
+    1-element array is not an action."""
+    integer = isinstance(action, int | np.integer) and not isinstance(action, bool | np.bool_)
+    if isinstance(action, np.ndarray) and action.shape == () and np.issubdtype(action.dtype, np.integer):
+        integer, action = True, action.item()
+    if not integer or not 0 <= int(action) < n:
+        raise ValueError(f"action must be an integer in [0, {n - 1}], got {short_repr(action)}")
+    return int(action)
+
+
 def decode_command(action: object, lateral: bool = True) -> tuple[float, str]:
     """(acceleration ft/s^2, lane change) of an action index; ValueError if it is not in the action space."""
-    n = len(ACCELERATIONS_FTPS2) * (len(LANE_CHANGES) if lateral else 1)
-    if isinstance(action, np.ndarray) and action.size == 1:
-        action = action.item()
-    try:
-        index = int(action)  # accepts numpy integers and 0-d arrays, as SB3 passes them
-    except (TypeError, ValueError, OverflowError):  # OverflowError: int(inf)
-        raise ValueError(f"action must be an integer in [0, {n - 1}], got {short_repr(action)}") from None
-    if index != action or not 0 <= index < n:
-        raise ValueError(f"action must be an integer in [0, {n - 1}], got {short_repr(action)}")
+    index = action_index(action, len(ACCELERATIONS_FTPS2) * (len(LANE_CHANGES) if lateral else 1))
     lane, acc = divmod(index, len(ACCELERATIONS_FTPS2))
     return ACCELERATIONS_FTPS2[acc], LANE_CHANGES[lane]

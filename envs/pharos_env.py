@@ -11,7 +11,7 @@ import copy
 from collections.abc import Mapping
 
 import gymnasium as gym
-from gymnasium.error import ResetNeeded
+from gymnasium.error import ClosedEnvironmentError, ResetNeeded
 from highway_env.envs.common.abstract import AbstractEnv
 
 from envs.command_action import RobotCommandAction
@@ -151,6 +151,11 @@ class PharosEnv(AbstractEnv):
     # ------------------------------------------------------------------ episode
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """A new lap: robot at 0 ft, 0 ft/s (paper section 3), zombies at their start positions."""
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(f"options must be a dict or None, got {short_repr(options)}")
+        unknown = sorted(str(key) for key in (options or {}) if key != "config")
+        if unknown:
+            raise ValueError(f"options has an unknown key {short_repr(unknown[0])}; the one option is 'config'")
         gym.Env.reset(self, seed=seed, options=options)
         if options and "config" in options:
             self.configure(options["config"])
@@ -170,6 +175,15 @@ class PharosEnv(AbstractEnv):
         if self.render_mode == "human":
             self.render()
         return obs, info
+
+    def close(self) -> None:
+        """As highway-env's, and a later ``step()`` raises gymnasium's ClosedEnvironmentError."""
+        self._closed = True
+        super().close()
+
+    def _check_open(self) -> None:
+        if getattr(self, "_closed", False):
+            raise ClosedEnvironmentError("the env is closed: make a new one to step")
 
     def _reset(self) -> None:
         s = self.settings
@@ -252,6 +266,7 @@ class PharosEnv(AbstractEnv):
         Raises gymnasium's ``ResetNeeded`` once the lap has ended (terminated or truncated): driving
         on would leave the segment, so a new lap needs ``reset()``.
         """
+        self._check_open()
         if self.road is None or self.vehicle is None:
             raise RuntimeError("call reset() before step()")
         if self._lap_over:

@@ -212,3 +212,26 @@ def test_alias_bombs_in_comparison_and_reproduction_files(tmp_path):
     for reader in (load_compare_config, load_reproduce_config):
         with pytest.raises(ConfigError, match="its aliases expand to"):
             reader(path)
+
+
+@pytest.mark.parametrize(("character", "shown"), [("\x01", "#x0001"), ("\x00", "#x0000"), ("\x1b", "#x001b")])
+def test_a_control_character_in_a_config_file_is_one_line(capsys, tmp_path, character, shown):
+    # the YAML loader was built before the try: yaml.reader.ReaderError and a traceback
+    path = tmp_path / "ctl.yaml"
+    path.write_text(f"name: a{character}b\n")
+    assert main(["train", str(path), "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err == (
+        f"icarus: error: {path}: not valid YAML (character 8): the control character {shown} is not allowed "
+        "in a config\n"
+    )
+
+
+def test_a_config_file_is_read_up_to_a_bound(capsys, tmp_path):
+    # icarus train /dev/zero read until the memory ran out
+    assert main(["train", "/dev/zero", "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err == "icarus: error: /dev/zero: is larger than 1 MiB; a config file is a few KB\n"
+    big = tmp_path / "big.yaml"
+    big.write_text("name: x\n" + "# padding\n" * 110_000)
+    assert main(["train", str(big), "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err == f"icarus: error: {big}: is larger than 1 MiB; a config file is a few KB\n"
+    assert not (tmp_path / "run").exists()
