@@ -8,6 +8,7 @@ Built on highway-env's ``AbstractEnv``: ``Road``/``RoadNetwork``/``StraightLane`
 from __future__ import annotations
 
 import copy
+import functools
 from collections.abc import Mapping
 
 import gymnasium as gym
@@ -28,6 +29,12 @@ from envs.zombie_vehicle import ZombieVehicle
 from icarus_common.errors import ConfigError, short_repr
 
 LAP_TIME_EPS_S = 1e-9
+
+
+@functools.cache
+def _defaults(model: type[PharosConfig]) -> dict:
+    """A config model's defaults as a dict, built once per model (highway-env asks on every construction)."""
+    return model().model_dump()
 
 
 class PharosEnv(AbstractEnv):
@@ -51,7 +58,7 @@ class PharosEnv(AbstractEnv):
         "neighbour_vehicles_connected_lanes" are left out: this env defines its own observation
         (percepts), action (filtered commands) and traffic, so those keys would be silently ignored.
         """
-        return cls.config_model().model_dump()
+        return copy.deepcopy(_defaults(cls.config_model))
 
     @classmethod
     def check_config(cls, config: dict) -> PharosConfig:
