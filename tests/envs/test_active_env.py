@@ -143,7 +143,7 @@ def test_out_of_space_action_raises():
     env = make()
     env.reset(seed=0)
     for bad in (26, -1, 1.5):
-        with pytest.raises(ValueError, match="outside|integer index"):
+        with pytest.raises(ValueError, match=rf"^action must be an integer in \[0, 25\], got {bad}$"):
             env.step(bad)
 
 

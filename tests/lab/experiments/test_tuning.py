@@ -93,7 +93,7 @@ def test_the_pruning_callback_reports_each_evaluation_and_stops_a_pruned_trial(t
         (("agent.alpha:", "agent.alphaa:"), "search.agent.alphaa"),
         (
             ("log: true}", "log: true, choices: [1]}"),
-            "search.agent.alpha: Value error, give either choices or low/high",
+            "search.agent.alpha: give either choices or low/high",
         ),
         (("trials: 2,", "trials: 0,"), "tune.trials"),
         (("budget: {laps: null, timesteps: 400}", "budget: {laps: 3}"), "budget.laps: tuning needs budget.timesteps"),
