@@ -23,10 +23,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from envs.env_config import PharosConfig
+from envs.env_config import MAX_REWARD_WEIGHT, PharosConfig
 from envs.street.config import StreetConfig
+from icarus_common.errors import StrictModel
 
 #: the env's default config, whose reward weights the module defaults are (not copies of them)
 _ENV_DEFAULTS = PharosConfig()
@@ -47,41 +48,53 @@ SOURCES: dict[str, tuple[str, str]] = {
 OPTIONAL_TERMS = frozenset({"violation", "bend_speed"})
 
 
-class ModuleRewardConfig(BaseModel):
-    """Weights of one module's reward; defaults reproduce the env's default step reward."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class ModuleRewardConfig(StrictModel):
+    """Weights of one module's reward; defaults reproduce the env's default step reward. Each weight at
+    most MAX_REWARD_WEIGHT in magnitude, as the env's own weights."""
 
     progress: float = Field(
         _ENV_DEFAULTS.progress_reward,
-        allow_inf_nan=False,
+        ge=-MAX_REWARD_WEIGHT,
+        le=MAX_REWARD_WEIGHT,
         description="per ft advanced (env default progress_reward 0.01)",
     )
     speed_limit: float = Field(
         _ENV_DEFAULTS.speed_limit_reward,
-        allow_inf_nan=False,
+        ge=-MAX_REWARD_WEIGHT,
+        le=MAX_REWARD_WEIGHT,
         description="per s above the limit (env default speed_limit_reward -2)",
     )
     collision: float = Field(
         _ENV_DEFAULTS.collision_reward,
-        allow_inf_nan=False,
+        ge=-MAX_REWARD_WEIGHT,
+        le=MAX_REWARD_WEIGHT,
         description="per collision (env default collision_reward -10)",
     )
     longitudinal_filter: float = Field(
-        1.0, allow_inf_nan=False, description="times the env's longitudinal filter penalty (1: as charged)"
+        1.0,
+        ge=-MAX_REWARD_WEIGHT,
+        le=MAX_REWARD_WEIGHT,
+        description="times the env's longitudinal filter penalty (1: as charged)",
     )
     lateral_filter: float = Field(
-        1.0, allow_inf_nan=False, description="times the env's lateral filter penalty (1: as charged)"
+        1.0,
+        ge=-MAX_REWARD_WEIGHT,
+        le=MAX_REWARD_WEIGHT,
+        description="times the env's lateral filter penalty (1: as charged)",
     )
-    constant: float = Field(0.0, allow_inf_nan=False, description="added every step the module learns from")
+    constant: float = Field(
+        0.0, ge=-MAX_REWARD_WEIGHT, le=MAX_REWARD_WEIGHT, description="added every step the module learns from"
+    )
     violation: float = Field(
         _STREET_DEFAULTS.violation_reward,
-        allow_inf_nan=False,
+        ge=-MAX_REWARD_WEIGHT,
+        le=MAX_REWARD_WEIGHT,
         description="per traffic-rule violation (pharos-street-v0's violation_reward -5; nothing on the highway tasks)",
     )
     bend_speed: float = Field(
         _STREET_DEFAULTS.bend_speed_reward,
-        allow_inf_nan=False,
+        ge=-MAX_REWARD_WEIGHT,
+        le=MAX_REWARD_WEIGHT,
         description="per s in a bend too fast (pharos-street-v0's bend_speed_reward -2; nothing on the highway tasks)",
     )
 

@@ -37,13 +37,13 @@ from __future__ import annotations
 import copy
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, SerializeAsAny, ValidationError, model_validator
+from pydantic import BeforeValidator, Field, SerializeAsAny, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
 from envs.commands import ACCELERATIONS_FTPS2
 from envs.env_config import PharosConfig
 from icarus.config import BinSpecField, IcarusConfig
-from icarus_common.errors import config_error
+from icarus_common.errors import ConfigError, Real, StrictModel, config_error, short_repr
 from subsumption.layers import MODULE_TYPES, LayerConfig
 from subsumption.percept_view import KNOWN_PERCEPTS
 
@@ -162,25 +162,23 @@ def _error(kind: str, loc: tuple, message: str, value: Any) -> ValidationError:
 Layer = Annotated[SerializeAsAny[LayerConfig], BeforeValidator(_validate_layer)]
 
 
-class ChannelDefaults(BaseModel):
+class ChannelDefaults(StrictModel):
     """Commands of a channel that no applicable module claims."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    longitudinal: float = Field(0.0, description="ft/s^2, one of the 7 accelerations (default: hold speed)")
+    longitudinal: Real = Field(0.0, description="ft/s^2, one of the 7 accelerations (default: hold speed)")
     lateral: Literal["keep", "left", "right"] = Field("keep", description="default: keep the lane")
 
     @model_validator(mode="after")
     def _in_command_set(self) -> ChannelDefaults:
         if self.longitudinal not in ACCELERATIONS_FTPS2:
-            raise ValueError(f"longitudinal must be one of {list(ACCELERATIONS_FTPS2)}, got {self.longitudinal}")
+            raise ConfigError(
+                f"must be one of {list(ACCELERATIONS_FTPS2)}, got {short_repr(self.longitudinal)}", key="longitudinal"
+            )
         return self
 
 
-class StackConfig(BaseModel):
+class StackConfig(StrictModel):
     """A subsumption stack: its layers (highest priority first), shared bins, channel defaults."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
 
     layers: list[Layer] = Field(
         default_factory=lambda: copy.deepcopy(DEFAULT_LAYERS), min_length=1, description="highest priority first"

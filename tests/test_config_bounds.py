@@ -20,6 +20,8 @@ from envs.street.config import SEGMENT_TYPES
 from icarus.active_agent import ActiveIcarusConfig
 from icarus.config import IcarusConfig
 from icarus_common.errors import ConfigError, bare_annotation, is_number, item_annotation, short_repr, validate_model
+from subsumption.module_rewards import ModuleRewardConfig
+from subsumption.stack_config import ChannelDefaults
 from tools.config_table import TASKS
 
 VALUES = [float("nan"), float("inf"), float("-inf"), 1e308, -1e308, 10**400, -(10**400)]
@@ -118,6 +120,8 @@ AGENT_MODELS = {
     "dqn": DqnConfig,
     "ppo": PpoConfig,
     "rule_based": RuleBasedConfig,
+    "subsumption layer reward": ModuleRewardConfig,
+    "subsumption defaults": ChannelDefaults,
 }
 AGENT_CASES = [(name, key, kind) for name, model in AGENT_MODELS.items() for key, kind in number_keys(model)]
 AGENT_CASES += [
