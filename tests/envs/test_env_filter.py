@@ -134,7 +134,7 @@ def test_an_index_outside_the_action_space_is_a_caller_error():
         (float("-inf"), "-inf"),
         (float("nan"), "nan"),
         (np.float64("inf"), "np.float64(inf)"),
-        (np.array([np.inf]), "inf"),
+        (np.array([np.inf]), "array([inf])"),
         (10**5000, "<an integer of 16610 bits>"),
     ],
     ids=["inf", "-inf", "nan", "np.inf", "array_inf", "5001_digits"],
