@@ -9,10 +9,11 @@ Built on highway-env's ``AbstractEnv``: ``Road``/``RoadNetwork``/``StraightLane`
 from __future__ import annotations
 
 import copy
+import functools
 from collections.abc import Mapping
 
 import gymnasium as gym
-from gymnasium.error import ResetNeeded
+from gymnasium.error import ClosedEnvironmentError, ResetNeeded
 from highway_env.envs.common.abstract import AbstractEnv
 
 from envs.command_action import RobotCommandAction
@@ -21,15 +22,21 @@ from envs.config_validation import merged, validated
 from envs.env_config import PharosConfig
 from envs.laps import lap_completed
 from envs.percepts import PerceptObservation, default_discretizer
-from envs.quoting import shown
 from envs.rewards import REWARD_TERMS, delayed_reward_terms, weighted_delayed_reward
 from envs.robot_vehicle import RobotVehicle
 from envs.segment_road import SegmentRoad
 from envs.traffic import LapTraffic, draw_traffic
 from envs.units import FT_PER_M, ft_to_m
 from envs.zombie_vehicle import ZombieVehicle
+from icarus_common.errors import ConfigError, short_repr
 
 LAP_TIME_EPS_S = 1e-9
+
+
+@functools.cache
+def _defaults(model: type[PharosConfig]) -> dict:
+    """A config model's defaults as a dict, built once per model (highway-env asks on every construction)."""
+    return model().model_dump()
 
 
 class PharosEnv(AbstractEnv):
@@ -53,13 +60,13 @@ class PharosEnv(AbstractEnv):
         "neighbour_vehicles_connected_lanes" are left out: this env defines its own observation
         (percepts), action (filtered commands) and traffic, so those keys would be silently ignored.
         """
-        return cls.config_model().model_dump()
+        return copy.deepcopy(_defaults(cls.config_model))
 
     @classmethod
     def check_config(cls, config: dict) -> PharosConfig:
         """The validated settings of a full config dict; ValueError naming the key for any unknown
         key, out-of-range value or inconsistent combination."""
-        return validated(cls.config_model, config, cls.__name__)
+        return validated(cls.config_model, config)
 
     def configure(self, config: dict | None) -> None:
         """Deep-merge ``config`` into the current config (nested dicts key by key), then validate.
@@ -71,7 +78,7 @@ class PharosEnv(AbstractEnv):
         """
         delta = config or {}
         if not isinstance(delta, Mapping):
-            raise ValueError(f"config must be a dict, got {shown(delta)}")
+            raise ConfigError(f"must be a dict, got {short_repr(delta)}", key="config")
         self.settings = self.check_config(merged(self.config, delta))
         self.config = self.settings.model_dump()
         super().configure(None)  # highway-env's offscreen_rendering default and deprecation warning
@@ -157,6 +164,11 @@ class PharosEnv(AbstractEnv):
     # ------------------------------------------------------------------ episode
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """A new lap: robot at 0 ft, 0 ft/s (paper section 3), zombies at their start positions."""
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(f"options must be a dict or None, got {short_repr(options)}")
+        unknown = sorted(str(key) for key in (options or {}) if key != "config")
+        if unknown:
+            raise ValueError(f"options has an unknown key {short_repr(unknown[0])}; the one option is 'config'")
         gym.Env.reset(self, seed=seed, options=options)
         if options and "config" in options:
             self.configure(options["config"])
@@ -176,6 +188,15 @@ class PharosEnv(AbstractEnv):
         if self.render_mode == "human":
             self.render()
         return obs, info
+
+    def close(self) -> None:
+        """As highway-env's, and a later ``step()`` raises gymnasium's ClosedEnvironmentError."""
+        self._closed = True
+        super().close()
+
+    def _check_open(self) -> None:
+        if getattr(self, "_closed", False):
+            raise ClosedEnvironmentError("the env is closed: make a new one to step")
 
     def _reset(self) -> None:
         s = self.settings
@@ -258,6 +279,7 @@ class PharosEnv(AbstractEnv):
         Raises gymnasium's ``ResetNeeded`` once the lap has ended (terminated or truncated): driving
         on would leave the segment, so a new lap needs ``reset()``.
         """
+        self._check_open()
         if self.road is None or self.vehicle is None:
             raise RuntimeError("call reset() before step()")
         if self._lap_over:

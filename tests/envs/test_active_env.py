@@ -1,6 +1,7 @@
 """pharos-multilane-active-v0: requests as actions on pharos-multilane-v1's road, traffic and dynamics."""
 
 import json
+import re
 import warnings
 
 import gymnasium as gym
@@ -110,17 +111,26 @@ def test_request_time_moves_the_traffic_and_counts_in_the_lap():
 @pytest.mark.parametrize(
     "config, message",
     [
-        ({"active_perception": {"max_requests": -1}}, "config key 'active_perception.max_requests' must be >= 0"),
-        ({"active_perception": {"request_reward": 0.5}}, "config key 'active_perception.request_reward' must be <= 0"),
+        (
+            {"active_perception": {"max_requests": -1}},
+            re.escape("active_perception.max_requests must be an integer in [0, 32], got -1"),
+        ),
+        (
+            {"active_perception": {"request_reward": 0.5}},
+            re.escape("active_perception.request_reward must be in [-1000000, 0], got 0.5"),
+        ),
         (
             {"active_perception": {"sensors": ["radar"]}},
-            "config key 'active_perception.sensors': unknown sensor 'radar'; choose from",
+            "active_perception.sensors has an unknown sensor 'radar'; choose from",
         ),
         ({"active_perception": {"sensors": ["ahead_left", "ahead_left"]}}, "lists a sensor twice"),
-        ({"active_perception": {"sensors": []}}, "config key 'active_perception.sensors'"),
+        (
+            {"active_perception": {"sensors": []}},
+            re.escape("active_perception.sensors must be a non-empty list of names, got []"),
+        ),
         ({"active_perception": {"request_time_s": 0.05}}, "must be a whole number of physics frames"),
         ({"active_perception": {"colour": 1}}, "active_perception.colour"),
-        ({"percepts": ["speed", "gap_ahead"]}, "config key 'percepts' is not used by pharos-multilane-active-v0"),
+        ({"percepts": ["speed", "gap_ahead"]}, "percepts is not used by pharos-multilane-active-v0"),
     ],
 )
 def test_bad_config_is_one_line_naming_the_key(config, message):
@@ -133,7 +143,7 @@ def test_out_of_space_action_raises():
     env = make()
     env.reset(seed=0)
     for bad in (26, -1, 1.5):
-        with pytest.raises(ValueError, match="outside|integer index"):
+        with pytest.raises(ValueError, match=rf"^action must be an integer in \[0, 25\], got {bad}$"):
             env.step(bad)
 
 

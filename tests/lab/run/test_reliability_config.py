@@ -171,15 +171,18 @@ def run_cli(capsys, tmp_path, *arguments):
          "50,000,000 entries; use fewer discretiser bins"),
         ("seed=" + "1" * 5000, "--set: not valid YAML: an integer of more than 4300 digits (no config value needs "
          "one)"),
-        ("env.config.progress_reward=.nan", "configs/accel.yaml: env.config: config key 'progress_reward' must be a "
-         "finite number, got nan"),
-        ("env.config.progress_reward=-.inf", "configs/accel.yaml: env.config: config key 'progress_reward' must be "
-         "a finite number, got -inf"),
-        ("env.config.zombies.spacing_ft=.nan", "configs/accel.yaml: env.config: config key 'zombies.spacing_ft' "
-         "must be a finite number, got nan"),
-        ("env.config.max_lap_time_s=.nan", "configs/accel.yaml: env.config: config key 'max_lap_time_s' must be a "
-         "finite number, got nan"),
-        ("agent.alpha=.nan", "configs/accel.yaml: agent.alpha: Input should be less than or equal to 1 (got nan)"),
+        ("env.config.progress_reward=.nan", "configs/accel.yaml: env.config.progress_reward must be a finite number "
+         "in [0, 1000000], got nan"),
+        ("env.config.progress_reward=-.inf", "configs/accel.yaml: env.config.progress_reward must be a finite number "
+         "in [0, 1000000], got -inf"),
+        ("env.config.zombies.spacing_ft=.nan", "configs/accel.yaml: env.config.zombies.spacing_ft must be a finite "
+         "number in [20, 1000000], got nan"),
+        ("env.config.max_lap_time_s=.nan", "configs/accel.yaml: env.config.max_lap_time_s must be a finite number "
+         "in (0, 3600], got nan"),
+        ("agent.alpha=.nan", "configs/accel.yaml: agent.alpha must be a finite number in (0, 1], got nan"),
+        # a control character in --set was a yaml.reader.ReaderError traceback
+        ("agent.alpha=1\x00", "--set: not valid YAML (character 2): the control character #x0000 is not allowed "
+         "in a config"),
     ],
 )  # fmt: skip
 def test_cli_mistakes_are_one_line_before_any_run_folder(capsys, tmp_path, override, message):
@@ -209,3 +212,26 @@ def test_alias_bombs_in_comparison_and_reproduction_files(tmp_path):
     for reader in (load_compare_config, load_reproduce_config):
         with pytest.raises(ConfigError, match="its aliases expand to"):
             reader(path)
+
+
+@pytest.mark.parametrize(("character", "shown"), [("\x01", "#x0001"), ("\x00", "#x0000"), ("\x1b", "#x001b")])
+def test_a_control_character_in_a_config_file_is_one_line(capsys, tmp_path, character, shown):
+    # the YAML loader was built before the try: yaml.reader.ReaderError and a traceback
+    path = tmp_path / "ctl.yaml"
+    path.write_text(f"name: a{character}b\n")
+    assert main(["train", str(path), "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err == (
+        f"icarus: error: {path}: not valid YAML (character 8): the control character {shown} is not allowed "
+        "in a config\n"
+    )
+
+
+def test_a_config_file_is_read_up_to_a_bound(capsys, tmp_path):
+    # icarus train /dev/zero read until the memory ran out
+    assert main(["train", "/dev/zero", "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err == "icarus: error: /dev/zero: is larger than 1 MiB; a config file is a few KB\n"
+    big = tmp_path / "big.yaml"
+    big.write_text("name: x\n" + "# padding\n" * 110_000)
+    assert main(["train", str(big), "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err == f"icarus: error: {big}: is larger than 1 MiB; a config file is a few KB\n"
+    assert not (tmp_path / "run").exists()
