@@ -27,6 +27,9 @@ from highway_env.vehicle.kinematics import Vehicle
 from envs.street.rules import ANTICIPATION_DECELERATION_FTPS2, LOOKAHEAD_FT
 from envs.units import FT_PER_M, ft_to_m
 
+BOX_MARGIN_FT = 10.0
+"""Room the expert wants past a junction's far side before it enters (with cross traffic)."""
+
 
 class StreetRules:
     """The expert's street decisions; remembers, per road (one per lap), the light it is stopping for."""
@@ -55,7 +58,7 @@ class StreetRules:
             return None
         speed = float(robot.speed) * FT_PER_M
         if line.kind == "stop_sign":
-            must = line.index not in road.rules.stopped_at
+            must = line.index not in road.rules.stopped_at or not self.gap_enough(env, line, front, speed)
         else:
             state, _ = line.light(road.time_s)
             committed = self._stopping_for.get(road) == line.index
@@ -69,7 +72,35 @@ class StreetRules:
                 self._stopping_for[road] = line.index
             elif committed:
                 del self._stopping_for[road]
+        must = must or self.box_blocked(env, line, front, speed)
         if not must:
             return None
         obstacle = Vehicle(None, np.array([ft_to_m(line.line_ft) + robot.LENGTH / 2, 0.0]), 0.0, 0.0)
         return model.acceleration(model, obstacle)
+
+    @staticmethod
+    def gap_enough(env, line, front_ft: float, speed_ftps: float) -> bool:
+        """``pharos-street-v1``: the cross gap at a stop sign is enough to go (always, without cross traffic)."""
+        cross = getattr(env.road, "cross", None)
+        if cross is None:
+            return True
+        return cross.gap_enough(line, front_ft, speed_ftps, env.vehicle.LENGTH * FT_PER_M)
+
+    @staticmethod
+    def box_blocked(env, line, front_ft: float, speed_ftps: float) -> bool:
+        """``pharos-street-v1``: the leader would leave the robot standing in a junction with cross traffic
+        (its rear less than a car and ``BOX_MARGIN_FT`` past the far side, and slower than the robot could
+        stop behind there): wait before the line instead."""
+        road = env.road
+        cross = getattr(road, "cross", None)
+        if cross is None or not cross.lanes_at(line):
+            return False
+        robot = env.vehicle
+        leader, _ = road.neighbour_vehicles(robot, robot.lane_index)
+        if leader is None:
+            return False
+        length_ft = robot.LENGTH * FT_PER_M
+        rear_ft = (float(leader.position[0]) - leader.LENGTH / 2) * FT_PER_M
+        room_ft = rear_ft - line.end_ft - length_ft - BOX_MARGIN_FT
+        leader_speed = float(leader.speed) * FT_PER_M
+        return room_ft < 0 and leader_speed < 10.0

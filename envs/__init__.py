@@ -24,6 +24,7 @@ ENV_IDS = {
     "pharos-remote-v0": "pharos_remote.client:RemoteEnv",
     "pharos-multilane-active-v0": "envs.active_perception:PharosMultilaneActiveEnv",
     "pharos-street-active-v0": "envs.street.active:PharosStreetActiveEnv",
+    "pharos-street-v1": "envs.street.task_v1:PharosStreetV1Env",
 }
 
 for _env_id, _entry_point in ENV_IDS.items():

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import Field, StrictStr, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, StrictStr, ValidationError, field_validator, model_validator
 
 from envs.config_validation import config_error_message
 from envs.env_config import (
@@ -130,7 +130,10 @@ class SpeedSignSegment(_Segment):
 SEGMENT_TYPES: dict[str, type[_Segment]] = {
     m.kind: m for m in (StraightSegment, BendSegment, SignalSegment, StopSignSegment, SpeedSignSegment)
 }
-Segment = StraightSegment | BendSegment | SignalSegment | StopSignSegment | SpeedSignSegment
+Segment = Annotated[
+    StraightSegment | BendSegment | SignalSegment | StopSignSegment | SpeedSignSegment, Field(discriminator="type")
+]
+"""One ``road.segments`` item: the union of the segment models, told apart by ``type``."""
 
 
 def parse_segment(index: int, raw: object) -> _Segment:
@@ -313,7 +316,7 @@ class RoadConfig(_Section):
     """The street: ``segments`` if given, else ``generate``, else ``preset`` (as traffic's count beats its
     density beats its preset), so ``{"road": {"segments": [...]}}`` over the default preset needs no null."""
 
-    segments: list[Any] | None = Field(
+    segments: list[Segment] | None = Field(
         None,
         description="the segments in order, each a dict with 'type' (straight, bend, signal, stop_sign, "
         "speed_sign) and that type's keys (docs/environment.md, the segment table)",
@@ -332,7 +335,7 @@ class RoadConfig(_Section):
             raise ValueError(f"config key 'road.segments' must be a list of segment dicts, got {shown(value)}")
         segments = [parse_segment(i, raw) for i, raw in enumerate(value)]
         check_layout(segments)
-        return [s.model_dump() for s in segments]
+        return segments  # the models: parsed once per config, not per reset
 
     @model_validator(mode="after")
     def _some_source(self) -> RoadConfig:
@@ -340,18 +343,23 @@ class RoadConfig(_Section):
             raise ValueError("config key 'road' must set one of 'segments', 'generate', 'preset'")
         return self
 
+    PRESETS: ClassVar[dict[str, dict[str, Any]]] = STREET_PRESETS
+    GENERATE: ClassVar[type[GenerateConfig]] = GenerateConfig
+    _preset_spec: GenerateConfig | None = PrivateAttr(None)
+
     def generate_spec(self) -> GenerateConfig | None:
-        """The generate spec this road samples from (a preset's), or None for fixed segments."""
+        """The generate spec this road samples from (a preset's, validated once), or None for fixed segments."""
         if self.segments is not None:
             return None
         if self.generate is not None:
             return self.generate
-        return GenerateConfig(**STREET_PRESETS[self.preset])
+        if self._preset_spec is None:
+            self._preset_spec = self.GENERATE(**self.PRESETS[self.preset])
+        return self._preset_spec
 
     def fixed_segments(self) -> list[_Segment] | None:
-        if self.segments is None:
-            return None
-        return [parse_segment(i, raw) for i, raw in enumerate(self.segments)]
+        """The fixed segments' models (immutable, parsed when the config was), or None."""
+        return None if self.segments is None else list(self.segments)
 
 
 STREET_PERCEPT_DESCRIPTIONS = {

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from envs.street.config import LAST_STRAIGHT_FT, GenerateConfig, parse_segment
+from envs.street.config import LAST_STRAIGHT_FT, GenerateConfig, StraightSegment, parse_segment
 
 
 def _uniform(rng: np.random.Generator, bounds) -> float:
@@ -42,6 +42,14 @@ def _block(kind: str, spec: GenerateConfig, rng: np.random.Generator) -> dict:
     return {"type": "speed_sign", "speed_limit_ftps": _uniform(rng, spec.speed_limit_ftps)}
 
 
+def _kind(spec: GenerateConfig, kinds: list[str], weights, placed: int, rng: np.random.Generator) -> str:
+    """The next block's kind: drawn with the weights, or the spec's fixed ``sequence`` (no draw)."""
+    sequence = getattr(spec, "sequence", None)
+    if sequence:
+        return sequence[placed % len(sequence)]
+    return kinds[int(rng.choice(len(kinds), p=weights))]
+
+
 def generate_segments(spec: GenerateConfig, road_length_ft: float, rng: np.random.Generator) -> list:
     """The segment models of one sampled street (validated as a ``road.segments`` list would be)."""
     kinds = [k for k, p in spec.probabilities.items() if p > 0]
@@ -49,20 +57,20 @@ def generate_segments(spec: GenerateConfig, road_length_ft: float, rng: np.rando
     weights = weights / weights.sum() if len(kinds) else weights
     for _ in range(spec.max_tries):
         wanted = int(rng.integers(spec.blocks[0], spec.blocks[1] + 1))
-        raws: list[dict] = []
+        models: list = []
         at = 0.0
         placed = 0
         while placed < wanted:
-            straight = {"type": "straight", "length_ft": _uniform(rng, spec.straight_length_ft)}
-            block = _block(kinds[int(rng.choice(len(kinds), p=weights))], spec, rng)
-            model = parse_segment(len(raws) + 1, block)
-            if at + straight["length_ft"] + model.length_along_ft + LAST_STRAIGHT_FT > road_length_ft:
+            straight = StraightSegment(length_ft=_uniform(rng, spec.straight_length_ft))
+            block = _block(_kind(spec, kinds, weights, placed, rng), spec, rng)
+            model = parse_segment(len(models) + 1, block)
+            if at + straight.length_along_ft + model.length_along_ft + LAST_STRAIGHT_FT > road_length_ft:
                 break
-            raws += [straight, block]
-            at += straight["length_ft"] + model.length_along_ft
+            models += [straight, model]
+            at += straight.length_along_ft + model.length_along_ft
             placed += 1
         if placed >= spec.blocks[0]:
-            return [parse_segment(i, raw) for i, raw in enumerate(raws)]
+            return models
     raise ValueError(
         f"config key 'road.generate': no street with at least {spec.blocks[0]} blocks fits in "
         f"'segment_length_ft' ({road_length_ft:g} ft) in {spec.max_tries} tries; lower blocks or the lengths"

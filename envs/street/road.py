@@ -260,8 +260,8 @@ class StreetRoad(SegmentRoad):
     """The street's one lane as a ``SegmentRoad`` (dynamics along x), plus the street and its lap clock.
 
     ``step`` first sets the robot's speed limit to the one where it is (a speed sign acts from the
-    frame the robot passes it), then steps the vehicles, then lets ``rules`` (envs/street/rules.py)
-    see the frame: lights, stop signs, bends.
+    frame the robot passes it), then steps the vehicles, then the cross traffic (v1), then lets ``rules``
+    (envs/street/rules.py) see the frame: lights, stop signs, bends.
     """
 
     def __init__(self, street: Street, np_random=None, record_history: bool = False) -> None:
@@ -269,6 +269,8 @@ class StreetRoad(SegmentRoad):
         self.street = street
         self.time_s = 0.0
         self.rules = None
+        self.cross = None
+        """``pharos-street-v1``'s cross traffic (envs/street/cross_traffic.py), run after the street's vehicles."""
 
     def step(self, dt: float) -> None:
         robot = self.robot
@@ -276,5 +278,7 @@ class StreetRoad(SegmentRoad):
             robot.speed_limit = ft_to_m(self.street.limit_at(m_to_ft(robot.position[0])))
         super().step(dt)
         self.time_s += dt
+        if self.cross is not None and robot is not None:
+            self.cross.frame(self, dt)
         if self.rules is not None:
             self.rules.after_frame(self, dt)

@@ -21,9 +21,15 @@ STREET_SPEED_BINS = [-0.1, 1.25, 6.25, 13.75, 21.25, 28.75, 33.75, 38.75, 41.25,
 below 30 ft/s, one bin each for 40 and 42.5 (the best below the 44 ft/s limit), 45-47.5 just above it."""
 
 
-def street_discretizer(percepts, sensor_range_ft: float = 500.0) -> dict[str, list[float]]:
-    """Icarus' default bins on pharos-street-v0 (chosen here; the stop-line edges at 30 ft, the stop
-    zone, and 150 ft, where the stop-line module of subsumption/street_layers.py applies)."""
+def street_discretizer(percepts, sensor_range_ft: float = 500.0, *, fine: bool = False) -> dict[str, list[float]]:
+    """Icarus' default bins on the street tasks (chosen here; the stop-line edges at 30 ft, the stop
+    zone, and 150 ft, where the stop-line module of subsumption/street_layers.py applies).
+
+    ``fine`` (``pharos-street-v1``'s ``fine_bins``): ``gap_ahead`` and ``closing_speed`` take their
+    ``*_fine`` rows, 5-10 ft bins below 50 ft of gap and 2.5-10 ft/s bins of closing, where a rear-end
+    is decided. The v1 percepts' rows are used only by v1 (``stopping_margin_ft``: 5 ft bins either side of
+    0, where stop or go is decided; ``light_time_left_s``: 0 "not yellow" alone, then 1 s bins).
+    """
     r = float(sensor_range_ft)
 
     def distance(*edges: float) -> list[float]:  # edges below the range, then "nothing in range" alone
@@ -32,7 +38,9 @@ def street_discretizer(percepts, sensor_range_ft: float = 500.0) -> dict[str, li
     table = {
         "speed": STREET_SPEED_BINS,
         "gap_ahead": distance(0, 25, 50, 100, 200),
+        "gap_ahead_fine": distance(0, 5, 10, 15, 20, 25, 35, 50, 100, 200),
         "closing_speed": [-100, -10, -2.5, 2.5, 10, 100],
+        "closing_speed_fine": [-100, -10, -2.5, 2.5, 5, 10, 20, 100],
         "distance_to_stop_line": distance(0, 10, 20, 30, 50, 80, 120, 150),
         "stop_line_kind": [-0.5, 0.5, 1.5, 2.5],
         "light_state": [-0.5, 0.5, 1.5, 2.5, 3.5],
@@ -40,8 +48,14 @@ def street_discretizer(percepts, sensor_range_ft: float = 500.0) -> dict[str, li
         "distance_to_bend": distance(0, 0.5, 25, 50, 100, 200),
         "bend_advisory_speed": [0, 25, 30, 35, 40, 45, 121],
         "speed_limit": [0, 32.5, 37.5, 42.5, 132],
+        "stopping_margin_ft": [-400, -20, -10, -5, 0, 5, 10, 20, 40, 80, 150, *distance()],
+        "light_time_left_s": [-0.5, 0.01, 1, 2, 3, 61],
+        "distance_to_speed_sign": distance(0, 50, 100, 200, 350),
+        "next_speed_limit": [0, 32.5, 37.5, 42.5, 132],
+        "cross_gap_enough": [-0.5, 0.5, 1.5, 2.5],
     }
-    return {name: [float(e) for e in table[name]] for name in percepts}
+    rows = {name: f"{name}_fine" if fine and f"{name}_fine" in table else name for name in percepts}
+    return {name: [float(e) for e in table[row]] for name, row in rows.items()}
 
 
 class StreetPercepts(PerceptObservation):
@@ -172,6 +186,8 @@ class PharosStreetEnv(PharosEnv):
     zombie_class = StreetZombie
     percept_observation = StreetPercepts
     street: Street | None = None
+    rules_class: type[RobotRules] = RobotRules
+    """What the robot is judged by (``pharos-street-v1``: no rule-made crash on red)."""
 
     def _make_road(self) -> StreetRoad:
         s = self.settings
@@ -191,7 +207,7 @@ class PharosStreetEnv(PharosEnv):
         )
         self.street = street
         road = StreetRoad(street, np_random=self.np_random, record_history=s.show_trajectories)
-        road.rules = RobotRules(street, s)
+        road.rules = self.rules_class(street, s)
         return road
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -263,6 +263,7 @@ def test_both_env_checkers_pass(preset):
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=".*pharos-street-v0 is out of date", category=DeprecationWarning)
         gym_check_env(
             gym.make("pharos-street-v0", render_mode="rgb_array", config={"road": {"preset": preset}}).unwrapped,
             skip_render_check=False,

@@ -1,0 +1,249 @@
+"""Vehicles on the cross streets of ``pharos-street-v1``'s junctions (a two-lane cross street each).
+
+The street's physics is 1-D along x (``SegmentRoad``), the junctions are straight pieces of it, so a
+cross lane is a line across the street at x = the junction's middle +- half a lane width, in the same
+frame: a cross vehicle is a highway-env vehicle there with heading +-pi/2, and the robot meets it
+through highway-env's own collision test (``robot.handle_collisions``), not by a rule.
+
+Each cross vehicle is an IDM driver with the street zombies' model and constants
+(``ZombieVehicle``): it follows its leader in its lane and, at a signal, stops for its red and for a
+yellow it can stop for at 5 m/s^2 (as ``StreetZombie``), against a standing obstacle at its stop line
+``CROSS_STOP_M`` from the street's centre line. Its light is the complement of ours with all-red
+clearances: our red is [all-red, cross green, cross yellow (our yellow_s), all-red]. At a stop sign
+the cross street is the major road (a two-way stop): its vehicles do not stop.
+
+Arrivals are Poisson at ``cross_traffic.flow_vph`` per lane, at the lane's entry ``CROSS_REACH_M``
+from the centre line; an arrival waits while the entry is occupied (a queue beyond the view), at
+most ``MAX_PENDING``. Only junctions near the robot are simulated (``ACTIVE_AHEAD_FT`` ahead to
+``ACTIVE_BEHIND_FT`` behind); a junction starts ``WARMUP_S`` of simulated time before it comes into
+range, so its queues and gaps are as if it had always run. Each junction draws from its own generator,
+spawned from one SeedSequence per lap, so its traffic does not depend on when it comes into range.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from highway_env.vehicle.behavior import IDMVehicle
+
+from envs.street.road import LANE_WIDTH_M, StopLine, Street
+from envs.street.rules import STOP_DECELERATION_M_S2
+from envs.units import FT_PER_M, ft_to_m
+from envs.zombie_vehicle import ZombieVehicle
+
+CROSS_REACH_M = 120.0
+"""A cross lane starts this far from the street's centre line: a car entering at 44 ft/s needs 8.7 s to
+reach the street, more than a stopped robot needs to cross (3.6 s) plus the gap margin."""
+CROSS_STOP_M = LANE_WIDTH_M / 2 + 4.0
+"""A cross vehicle's front stops this far from the street's centre line (the lane's edge plus 4 m)."""
+ZONE_HALF_M = LANE_WIDTH_M / 2 + IDMVehicle.WIDTH / 2
+"""A cross vehicle is in the street's lane while its front is past -ZONE_HALF_M and its rear not past +ZONE_HALF_M."""
+GO_ACCELERATION_FTPS2 = 10.0
+"""The acceleration a gap is judged for (envs.ACCELERATIONS_FTPS2's second-hardest)."""
+ACTIVE_AHEAD_FT = 800.0
+ACTIVE_BEHIND_FT = 100.0
+WARMUP_S = 2 * CROSS_REACH_M / ft_to_m(30.0)
+"""Time for the slowest cross car to cross the whole lane: after it, the lane is as in steady state."""
+MAX_PENDING = 5
+
+
+def cross_light(line: StopLine, all_red_s: float, time_s: float) -> str:
+    """The cross street's light at lap time ``time_s`` (any sign): red during our green and yellow, then
+    all-red, green, yellow, all-red within our red."""
+    cycle = line.green_s + line.yellow_s + line.red_s
+    state, since = line.light(time_s % cycle)
+    if state != "red" or since < all_red_s:
+        return "red"
+    if since < line.red_s - all_red_s - line.yellow_s:
+        return "green"
+    if since < line.red_s - all_red_s:
+        return "yellow"
+    return "red"
+
+
+class CrossVehicle(ZombieVehicle):
+    """An IDM car on a cross lane; ``s`` is its centre's progress from the lane's entry (m)."""
+
+    def __init__(self, road, lane: CrossLane, speed: float, target_speed: float) -> None:
+        super().__init__(None, np.array([lane.x_m, -lane.sign * CROSS_REACH_M]), lane.sign * math.pi / 2, speed)
+        self.road = road
+        self.target_speed = float(target_speed)
+        self.s = 0.0
+
+    def idm(self, front: CrossVehicle | None, stop_s: float | None) -> float:
+        """IDM (``ZombieVehicle.acceleration``'s terms) along the lane: free road, the leader, a stop line."""
+        speed = self.speed
+        a_max = self.COMFORT_ACC_MAX
+        target = self.target_speed
+        acceleration = a_max * (1.0 - (max(speed, 0.0) / target) ** self.DELTA)
+        if front is not None:
+            d = max(front.s - self.s, 1e-2)
+            acceleration -= a_max * (self.desired_gap(self, front) / d) ** 2
+        if stop_s is not None:  # a standing car whose centre is half a length past the line
+            d = max(stop_s + self.LENGTH / 2 - self.s, 1e-2)
+            gap = self.DISTANCE_WANTED + speed * self.TIME_WANTED + speed * speed / (2 * self._sqrt_ab)
+            free = a_max * (1.0 - (max(speed, 0.0) / target) ** self.DELTA)
+            acceleration = min(acceleration, free - a_max * (gap / d) ** 2)
+        return max(-self.ACC_MAX, min(self.ACC_MAX, acceleration))
+
+    def advance(self, acceleration: float, dt: float, sign: int) -> None:
+        """Euler step along the lane (speed held >= 0); an impact from a collision moves and crashes it."""
+        if self.crashed:
+            acceleration = -self.speed / dt if self.speed > 0 else 0.0
+        self.s += self.speed * dt
+        self.speed = max(self.speed + acceleration * dt, 0.0)
+        self.position[1] = sign * (self.s - CROSS_REACH_M)
+        if self.impact is not None:
+            self.position += self.impact
+            self.crashed = True
+            self.impact = None
+
+
+class CrossLane:
+    """One cross lane of a junction: its vehicles (leader first), its arrivals, its light."""
+
+    def __init__(self, line: StopLine, sign: int, rng: np.random.Generator, settings, all_red_s: float) -> None:
+        middle_m = ft_to_m((line.line_ft + line.end_ft) / 2)
+        self.line = line
+        self.sign = sign
+        self.x_m = middle_m + sign * LANE_WIDTH_M / 2
+        self.rng = rng
+        self.rate_per_s = float(settings.flow_vph) / 3600.0
+        self.speeds_mps = [ft_to_m(v) for v in settings.desired_speed_ftps]
+        self.all_red_s = float(all_red_s)
+        self.vehicles: list[CrossVehicle] = []
+        self.pending = 0
+        self.next_arrival_s = math.inf
+        self.stop_s = CROSS_REACH_M - CROSS_STOP_M  # where a stopping car's front stops
+
+    def start(self, time_s: float) -> None:
+        if self.rate_per_s > 0:
+            self.next_arrival_s = time_s + float(self.rng.exponential(1.0 / self.rate_per_s))
+
+    def frame(self, road, time_s: float, dt: float) -> None:
+        """Arrivals up to ``time_s``, then every vehicle's IDM and step; vehicles past the far end leave."""
+        while self.next_arrival_s <= time_s:
+            self.pending = min(self.pending + 1, MAX_PENDING)
+            self.next_arrival_s += float(self.rng.exponential(1.0 / self.rate_per_s))
+        if self.pending and self._entry_clear():
+            low, high = self.speeds_mps
+            target = low if low == high else float(self.rng.uniform(low, high))
+            self.vehicles.append(CrossVehicle(road, self, target, target))
+            self.pending -= 1
+        stopping = self.line.kind == "signal" and cross_light(self.line, self.all_red_s, time_s) != "green"
+        front = None
+        accelerations = []
+        for v in self.vehicles:
+            stop_s = None
+            if stopping:
+                distance = self.stop_s - (v.s + v.LENGTH / 2)
+                if distance >= v.speed**2 / (2 * STOP_DECELERATION_M_S2):
+                    stop_s = self.stop_s
+            accelerations.append(v.idm(front, stop_s))
+            front = v
+        for v, a in zip(self.vehicles, accelerations):
+            v.advance(a, dt, self.sign)
+        if self.vehicles and self.vehicles[0].s - IDMVehicle.LENGTH / 2 > 2 * CROSS_REACH_M:
+            self.vehicles.pop(0)
+
+    def _entry_clear(self) -> bool:
+        if not self.vehicles:
+            return True
+        last = self.vehicles[-1]
+        speed = max(self.speeds_mps)
+        return last.s - last.LENGTH >= IDMVehicle.DISTANCE_WANTED + speed * IDMVehicle.TIME_WANTED
+
+    def first_conflict_s(self, speed_floor_mps: float = 0.1) -> float:
+        """Seconds until the next car of this lane enters the street's lane (0: one is in it; inf: none)."""
+        entry = CROSS_REACH_M - ZONE_HALF_M
+        leave = CROSS_REACH_M + ZONE_HALF_M
+        soonest = math.inf
+        for v in self.vehicles:
+            half = v.LENGTH / 2
+            if v.s - half > leave:
+                continue
+            if v.s + half >= entry:
+                return 0.0
+            soonest = min(soonest, (entry - v.s - half) / max(v.speed, speed_floor_mps))
+        return soonest
+
+
+class CrossTraffic:
+    """The cross lanes of every junction with cross vehicles; only those near the robot are simulated."""
+
+    def __init__(self, street: Street, settings, seed: int, all_red_s: dict[int, float]) -> None:
+        cross = settings.cross_traffic
+        self.settings = cross
+        self.junctions = [
+            line
+            for line in street.stop_lines
+            if cross.flow_vph > 0
+            and ((line.kind == "signal" and line.cross_traffic) or (line.kind == "stop_sign" and cross.at_stop_signs))
+        ]
+        self.all_red_s = all_red_s
+        seeds = np.random.SeedSequence(seed).spawn(max(len(self.junctions), 1))
+        self._seeds = dict(zip((line.index for line in self.junctions), seeds))
+        self.active: dict[int, list[CrossLane]] = {}
+        self._done: set[int] = set()
+        self.margin_s = float(cross.gap_margin_s)
+
+    def lanes_at(self, line: StopLine) -> list[CrossLane]:
+        return self.active.get(line.index, [])
+
+    def vehicles(self):
+        for lanes in self.active.values():
+            for lane in lanes:
+                yield from lane.vehicles
+
+    def frame(self, road, dt: float) -> None:
+        """One physics frame (after the street's vehicles moved): activation, every lane, the robot's collisions."""
+        robot = road.robot
+        front_ft = float(robot.position[0]) * FT_PER_M + robot.LENGTH / 2 * FT_PER_M
+        time_s = road.time_s
+        for line in self.junctions:
+            if line.index in self._done:
+                continue
+            near = line.line_ft - ACTIVE_AHEAD_FT <= front_ft <= line.end_ft + ACTIVE_BEHIND_FT
+            if near and line.index not in self.active:
+                self._activate(road, line, time_s, dt)
+            elif not near and line.index in self.active:
+                del self.active[line.index]
+                self._done.add(line.index)
+        for lanes in self.active.values():
+            for lane in lanes:
+                lane.frame(road, time_s, dt)
+        self._collisions(robot, dt)
+
+    def _activate(self, road, line: StopLine, time_s: float, dt: float) -> None:
+        rng = np.random.default_rng(self._seeds[line.index])
+        lanes = [CrossLane(line, sign, rng, self.settings, self.all_red_s.get(line.index, 0.0)) for sign in (-1, 1)]
+        frames = round(WARMUP_S / dt)
+        start = time_s - frames * dt
+        for lane in lanes:
+            lane.start(start)
+        for k in range(1, frames + 1):
+            for lane in lanes:
+                lane.frame(road, start + k * dt, dt)
+        self.active[line.index] = lanes
+
+    def _collisions(self, robot, dt: float) -> None:
+        x, y = float(robot.position[0]), float(robot.position[1])
+        reach = robot.LENGTH + robot.speed * dt + IDMVehicle.LENGTH
+        for v in self.vehicles():
+            if abs(float(v.position[0]) - x) < reach and abs(float(v.position[1]) - y) < reach:
+                robot.handle_collisions(v, dt)
+
+    def gap_enough(self, line: StopLine, front_ft: float, speed_ftps: float, length_ft: float) -> bool:
+        """True when a car with its front at ``front_ft`` driving ``speed_ftps``, accelerating at 10 ft/s^2,
+        clears the far cross lane (its rear past it) more than ``gap_margin_s`` before any cross car reaches
+        the street's lane; False while one is in it."""
+        lanes = self.lanes_at(line)
+        if not lanes:
+            return True
+        middle_ft = (line.line_ft + line.end_ft) / 2
+        clear_ft = middle_ft + (LANE_WIDTH_M / 2 + IDMVehicle.WIDTH / 2) * FT_PER_M - (front_ft - length_ft)
+        a = GO_ACCELERATION_FTPS2
+        v = max(float(speed_ftps), 0.0)
+        clear_s = (-v + math.sqrt(v * v + 2 * a * max(clear_ft, 0.0))) / a
+        return all(lane.first_conflict_s() > clear_s + self.margin_s for lane in lanes)
