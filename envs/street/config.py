@@ -163,11 +163,16 @@ def check_layout(segments: list[_Segment], road_length_ft: float | None = None) 
     for i, segment in enumerate(segments):
         if segment.kind in ("signal", "stop_sign"):
             if previous_junction is not None and previous_junction[1] == at:
+                if {segment.kind, previous_junction[2]} == {"signal", "stop_sign"}:
+                    raise ValueError(
+                        f"road segment {i} ({segment.kind}): config key 'type': a stop sign and a signal at one "
+                        f"junction (with segment {previous_junction[0]}); a junction has one control"
+                    )
                 raise ValueError(
                     f"road segment {i} ({segment.kind}): config key 'type': it overlaps the junction of segment "
                     f"{previous_junction[0]} (two intersections need a straight or bend between them)"
                 )
-            previous_junction = (i, at + segment.length_along_ft)
+            previous_junction = (i, at + segment.length_along_ft, segment.kind)
         at += segment.length_along_ft
         if road_length_ft is not None and at > road_length_ft:
             raise ValueError(

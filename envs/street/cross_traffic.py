@@ -198,6 +198,15 @@ class CrossTraffic:
 
     def frame(self, road, dt: float) -> None:
         """One physics frame (after the street's vehicles moved): activation, every lane, the robot's collisions."""
+        self.update_active(road, dt)
+        time_s = road.time_s
+        for lanes in self.active.values():
+            for lane in lanes:
+                lane.frame(road, time_s, dt)
+        self._collisions(road.robot, dt)
+
+    def update_active(self, road, dt: float) -> None:
+        """Start the junctions the robot has come near (after their warm-up), drop those it has left."""
         robot = road.robot
         front_ft = float(robot.position[0]) * FT_PER_M + robot.LENGTH / 2 * FT_PER_M
         time_s = road.time_s
@@ -210,10 +219,6 @@ class CrossTraffic:
             elif not near and line.index in self.active:
                 del self.active[line.index]
                 self._done.add(line.index)
-        for lanes in self.active.values():
-            for lane in lanes:
-                lane.frame(road, time_s, dt)
-        self._collisions(robot, dt)
 
     def _activate(self, road, line: StopLine, time_s: float, dt: float) -> None:
         rng = np.random.default_rng(self._seeds[line.index])

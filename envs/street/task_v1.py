@@ -175,6 +175,8 @@ class PharosStreetV1Env(PharosStreetEnv):
 
     def _reset(self) -> None:
         super()._reset()
+        if self.road.cross is not None:  # the junctions in range at the start, warmed up
+            self.road.cross.update_active(self.road, self._frame_dt_s)
         self._last_terms["violation_committed"] = 0.0
         self._charged: set[int] = set()
         self._crossings_seen = 0

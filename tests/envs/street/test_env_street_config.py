@@ -45,7 +45,12 @@ STRAIGHT = {"type": "straight", "length_ft": 100}
         ),
         (
             road(STRAIGHT, {"type": "signal"}, {"type": "stop_sign"}),
-            "road segment 2 (stop_sign): config key 'type': it overlaps the junction of segment 1 (two "
+            "road segment 2 (stop_sign): config key 'type': a stop sign and a signal at one junction (with "
+            "segment 1); a junction has one control",
+        ),
+        (
+            road(STRAIGHT, {"type": "signal"}, {"type": "signal"}),
+            "road segment 2 (signal): config key 'type': it overlaps the junction of segment 1 (two "
             "intersections need a straight or bend between them)",
         ),
         (
