@@ -241,14 +241,14 @@ class CrossTraffic:
 
     def gap_enough(self, line: StopLine, front_ft: float, speed_ftps: float, length_ft: float) -> bool:
         """True when a car with its front at ``front_ft`` driving ``speed_ftps``, accelerating at 10 ft/s^2,
-        clears the far cross lane (its rear past it) more than ``gap_margin_s`` before any cross car reaches
-        the street's lane; False while one is in it."""
-        lanes = self.lanes_at(line)
-        if not lanes:
-            return True
-        middle_ft = (line.line_ft + line.end_ft) / 2
-        clear_ft = middle_ft + (LANE_WIDTH_M / 2 + IDMVehicle.WIDTH / 2) * FT_PER_M - (front_ft - length_ft)
+        clears each cross lane (its rear past the lane's far edge) more than ``gap_margin_s`` before that
+        lane's next car reaches the street's lane; False while one is in it."""
         a = GO_ACCELERATION_FTPS2
         v = max(float(speed_ftps), 0.0)
-        clear_s = (-v + math.sqrt(v * v + 2 * a * max(clear_ft, 0.0))) / a
-        return all(lane.first_conflict_s() > clear_s + self.margin_s for lane in lanes)
+        rear_ft = front_ft - length_ft
+        for lane in self.lanes_at(line):
+            clear_ft = (lane.x_m + IDMVehicle.WIDTH / 2) * FT_PER_M - rear_ft
+            clear_s = (-v + math.sqrt(v * v + 2 * a * max(clear_ft, 0.0))) / a
+            if lane.first_conflict_s() <= clear_s + self.margin_s:
+                return False
+        return True
