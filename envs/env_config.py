@@ -296,6 +296,11 @@ class PharosConfig(_Section):
         description="immediate reward of a filtered acceleration (braking at a standstill). "
         "Paper section 2 (computed in the command filter); value chosen here",
     )
+    fine_gap_bins: StrictBool = Field(
+        False,
+        description="Icarus' default bins fine below 50 ft of gap (5-10 ft) and in closing speed (5, 10, 20 ft/s); "
+        "false on every released id (their results were made with the coarse bins). Chosen here",
+    )
     lateral_filter_reward: Number = Field(
         -1.0, le=0, description="immediate reward of a filtered lane change (multi-lane only); value chosen here"
     )

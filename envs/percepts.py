@@ -30,8 +30,15 @@ PERCEPT_DESCRIPTIONS = {
     "gap_behind_right": "gap to the next car behind in the lane to the right (ft); 0 = no such lane",
     "lane_change_active": "1 while a lane change is under way, else 0",
 }
+SIDE_CLOSING_PERCEPT_DESCRIPTIONS = {
+    "closing_speed_left": "robot speed minus the speed of the next car ahead in the lane to the left (ft/s); "
+    "0 with no such car in range or no such lane",
+    "closing_speed_right": "robot speed minus the speed of the next car ahead in the lane to the right (ft/s); "
+    "0 with no such car in range or no such lane",
+}
+"""Opt-in multi-lane percepts (name them in ``percepts``): no released id's default lists them."""
 SINGLE_LANE_PERCEPTS = ("speed", "gap_ahead", "closing_speed")
-MULTILANE_PERCEPTS = tuple(PERCEPT_DESCRIPTIONS)
+MULTILANE_PERCEPTS = (*PERCEPT_DESCRIPTIONS, *SIDE_CLOSING_PERCEPT_DESCRIPTIONS)
 REQUIRED_PERCEPTS = ("speed", "gap_ahead")
 """The paper's two percepts, always first."""
 
@@ -43,7 +50,7 @@ def check_percept_names(names: object, allowed: tuple[str, ...]) -> None:
         raise ValueError(f"config key 'percepts' must start with 'speed', 'gap_ahead', got {shown(names)}")
     for name in names:
         if name not in allowed:
-            hint = "" if name not in PERCEPT_DESCRIPTIONS else " (multi-lane only)"
+            hint = "" if name not in MULTILANE_PERCEPTS else " (multi-lane only)"
             raise ValueError(f"config key 'percepts': unknown percept {shown(name)}{hint}; choose from {list(allowed)}")
     if len(set(names)) != len(names):
         raise ValueError(f"config key 'percepts' lists a percept twice: {shown(names)}")
@@ -67,6 +74,7 @@ class PerceptObservation(ObservationType):
         }
         for side in ("left", "right"):
             bounds[f"gap_ahead_{side}"] = bounds[f"gap_behind_{side}"] = (0.0, sensor_range_ft)
+            bounds[f"closing_speed_{side}"] = bounds["closing_speed"]
         self.low = np.array([bounds[n][0] for n in self.names], dtype=np.float32)
         self.high = np.array([bounds[n][1] for n in self.names], dtype=np.float32)
 
@@ -103,15 +111,20 @@ class PerceptObservation(ObservationType):
             values["lane_change_active"] = 1.0 if robot.lane_change_active else 0.0
         _from, _to, lane_id = robot.lane_index
         for side, step in (("left", -1), ("right", +1)):
-            if f"gap_ahead_{side}" not in names and f"gap_behind_{side}" not in names:
+            closing = f"closing_speed_{side}" in names
+            if f"gap_ahead_{side}" not in names and f"gap_behind_{side}" not in names and not closing:
                 continue
             side_id = lane_id + step
             if 0 <= side_id < len(road.lanes):
                 ahead, behind = road.neighbour_vehicles(robot, (_from, _to, side_id))
-                values[f"gap_ahead_{side}"] = self._gap(robot, ahead, ahead=True)
+                values[f"gap_ahead_{side}"] = gap = self._gap(robot, ahead, ahead=True)
                 values[f"gap_behind_{side}"] = self._gap(robot, behind, ahead=False)
+                if closing:
+                    in_range = ahead is not None and gap < self.sensor_range_ft
+                    values[f"closing_speed_{side}"] = (robot.speed - ahead.speed) * FT_PER_M if in_range else 0.0
             else:
                 values[f"gap_ahead_{side}"] = values[f"gap_behind_{side}"] = 0.0
+                values[f"closing_speed_{side}"] = 0.0
         return values
 
 
@@ -130,6 +143,9 @@ MULTILANE_SPEED_BINS = [0, 10, 20, 30, 40, 50, 58.75, 63.75, 66, 71.25, 80, 100,
 CLOSING_SPEED_BINS = [-100, -10, -2.5, 2.5, 10, 100]
 """configs/accel_slow_leader.yaml: opening fast/slowly, about equal (within one 2.5 ft/s step), closing."""
 
+CLOSING_SPEED_FINE_BINS = [-100, -10, -2.5, 2.5, 5, 10, 20, 100]
+"""``fine_gap_bins``: closing split at 5, 10 and 20 ft/s, where a rear-end at a short gap is decided."""
+
 GAP_AHEAD_EDGES_FT = (0, 25, 50, 100, 200, 350)
 """configs/accel.yaml's gap edges below the sensor range; a last bin holds "nothing in range"."""
 
@@ -137,13 +153,19 @@ SIDE_GAP_AHEAD_EDGES_FT = (0, 0.5, 50, 200)
 SIDE_GAP_BEHIND_EDGES_FT = (0, 0.5, 30)
 """configs/icarus_multilane.yaml: 0 (no lane, or a car alongside) is its own bin."""
 
+FINE_GAP_AHEAD_EDGES_FT = (0, 5, 10, 15, 20, 25, 35, 50, 100, 200, 350)
+FINE_SIDE_GAP_AHEAD_EDGES_FT = (0, 0.5, 10, 25, 50, 200)
+FINE_SIDE_GAP_BEHIND_EDGES_FT = (0, 0.5, 10, 30)
+"""``fine_gap_bins``: 5-10 ft bins below 50 ft of gap (the default's first bin lumps 0-25 ft ahead, its side
+bins 1 ft with 49 ft); 0 alone as before."""
+
 
 def _below_range(edges, sensor_range_ft: float) -> list[float]:
     return [float(e) for e in edges if e < sensor_range_ft - 0.1]
 
 
 def default_discretizer(
-    percepts, *, sensor_range_ft: float = 500.0, lanes_count: int = 1, multilane: bool = False
+    percepts, *, sensor_range_ft: float = 500.0, lanes_count: int = 1, multilane: bool = False, fine: bool = False
 ) -> dict[str, list[float] | dict[str, float]]:
     """Icarus' default bins for these percepts (a discretizer mapping, ``icarus.interface``).
 
@@ -158,15 +180,21 @@ def default_discretizer(
     * ``gap_ahead_left``/``_right``: ``[0, 0.5, 50, 200, R + 1]``; ``gap_behind_left``/``_right``:
       ``[0, 0.5, 30, R + 1]``;
     * ``lane_change_active``: not discretised (left out, as in the shipped configs: a lane
-      change lasts about three decisions and the lane gaps already show it).
+      change lasts about three decisions and the lane gaps already show it);
+    * ``closing_speed_left``/``_right``: ``CLOSING_SPEED_FINE_BINS``.
+
+    ``fine`` (config key ``fine_gap_bins``): the gaps' ``FINE_*_EDGES_FT`` and ``CLOSING_SPEED_FINE_BINS``.
     """
     r = float(sensor_range_ft)
-    side_ahead = [*_below_range(SIDE_GAP_AHEAD_EDGES_FT, r), r + 1]
-    side_behind = [*_below_range(SIDE_GAP_BEHIND_EDGES_FT, r), r + 1]
+    ahead_edges = FINE_GAP_AHEAD_EDGES_FT if fine else GAP_AHEAD_EDGES_FT
+    side_ahead = [*_below_range(FINE_SIDE_GAP_AHEAD_EDGES_FT if fine else SIDE_GAP_AHEAD_EDGES_FT, r), r + 1]
+    side_behind = [*_below_range(FINE_SIDE_GAP_BEHIND_EDGES_FT if fine else SIDE_GAP_BEHIND_EDGES_FT, r), r + 1]
     table: dict[str, list[float] | dict[str, float]] = {
         "speed": list(MULTILANE_SPEED_BINS) if multilane else dict(ACCEL_SPEED_BINS),
-        "gap_ahead": [*_below_range(GAP_AHEAD_EDGES_FT, r), r - 0.1, r + 1],
-        "closing_speed": list(CLOSING_SPEED_BINS),
+        "gap_ahead": [*_below_range(ahead_edges, r), r - 0.1, r + 1],
+        "closing_speed": list(CLOSING_SPEED_FINE_BINS if fine else CLOSING_SPEED_BINS),
+        "closing_speed_left": list(CLOSING_SPEED_FINE_BINS),
+        "closing_speed_right": list(CLOSING_SPEED_FINE_BINS),
         "lane_index": [i - 0.5 for i in range(int(lanes_count) + 1)],
         "gap_ahead_left": side_ahead,
         "gap_ahead_right": list(side_ahead),

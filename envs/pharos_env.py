@@ -110,6 +110,7 @@ class PharosEnv(AbstractEnv):
             sensor_range_ft=float(self.settings.sensor_range_ft),
             lanes_count=self.lanes_count,
             multilane=self.LATERAL,
+            fine=bool(self.settings.fine_gap_bins),
         )
 
     # Task facts that measuring code (settling, evaluation, plots) reads instead of parsing config.

@@ -205,8 +205,10 @@ class StreetV1Config(StreetConfig):
     hold_at_standstill: StrictBool = Field(
         True, description="a braking command at 0 ft/s holds the car at 0, unfiltered and unpenalised"
     )
-    fine_bins: StrictBool = Field(
-        True, description="Icarus' default bins: fine below 50 ft of gap and near 0 ft of stopping margin"
+    fine_gap_bins: StrictBool = Field(
+        True,
+        description="Icarus' default bins fine below 50 ft of gap (5-10 ft) and in closing speed (5, 10, 20 ft/s); "
+        "on in v1",
     )
 
     @model_validator(mode="after")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from envs.percepts import PERCEPT_DESCRIPTIONS, PerceptObservation
+from envs.percepts import CLOSING_SPEED_FINE_BINS, PERCEPT_DESCRIPTIONS, PerceptObservation
 from envs.pharos_env import PharosEnv
 from envs.street.config import StreetConfig
 from envs.street.generate import generate_segments
@@ -25,7 +25,7 @@ def street_discretizer(percepts, sensor_range_ft: float = 500.0, *, fine: bool =
     """Icarus' default bins on the street tasks (chosen here; the stop-line edges at 30 ft, the stop
     zone, and 150 ft, where the stop-line module of subsumption/street_layers.py applies).
 
-    ``fine`` (``pharos-street-v1``'s ``fine_bins``): ``gap_ahead`` and ``closing_speed`` take their
+    ``fine`` (``fine_gap_bins``, on in ``pharos-street-v1``): ``gap_ahead`` and ``closing_speed`` take their
     ``*_fine`` rows, 5-10 ft bins below 50 ft of gap and 2.5-10 ft/s bins of closing, where a rear-end
     is decided. The v1 percepts' rows are used only by v1 (``stopping_margin_ft``: 5 ft bins either side of
     0, where stop or go is decided; ``light_time_left_s``: 0 "not yellow" alone, then 1 s bins).
@@ -40,7 +40,7 @@ def street_discretizer(percepts, sensor_range_ft: float = 500.0, *, fine: bool =
         "gap_ahead": distance(0, 25, 50, 100, 200),
         "gap_ahead_fine": distance(0, 5, 10, 15, 20, 25, 35, 50, 100, 200),
         "closing_speed": [-100, -10, -2.5, 2.5, 10, 100],
-        "closing_speed_fine": [-100, -10, -2.5, 2.5, 5, 10, 20, 100],
+        "closing_speed_fine": CLOSING_SPEED_FINE_BINS,
         "distance_to_stop_line": distance(0, 10, 20, 30, 50, 80, 120, 150),
         "stop_line_kind": [-0.5, 0.5, 1.5, 2.5],
         "light_state": [-0.5, 0.5, 1.5, 2.5, 3.5],
@@ -236,8 +236,11 @@ class PharosStreetEnv(PharosEnv):
 
     @property
     def default_discretizer(self) -> dict:
-        """Icarus' bins for these percepts when its config names none (``street_discretizer``)."""
-        return street_discretizer(self.percept_names, float(self.settings.sensor_range_ft))
+        """Icarus' bins for these percepts when its config names none (``street_discretizer``; the fine rows
+        with ``fine_gap_bins``)."""
+        return street_discretizer(
+            self.percept_names, float(self.settings.sensor_range_ft), fine=bool(self.settings.fine_gap_bins)
+        )
 
     @property
     def speed_limit_ftps(self) -> float:

@@ -8,7 +8,7 @@ from envs.street.config_v1 import HARD_BRAKING_FTPS2, StreetV1Config, ite_all_re
 from envs.street.cross_traffic import CrossTraffic
 from envs.street.road import Street, StreetRoad
 from envs.street.rules import RobotRules, StreetZombie
-from envs.street.task import STREET_TERMS, PharosStreetEnv, StreetPercepts, street_discretizer
+from envs.street.task import STREET_TERMS, PharosStreetEnv, StreetPercepts
 from envs.units import FT_PER_M
 
 STREET_V1_TERMS = (*STREET_TERMS, "violation_committed")
@@ -222,13 +222,6 @@ class PharosStreetV1Env(PharosStreetEnv):
         if state == "red" or (state == "yellow" and line.yellow_s - since < distance / max(speed, 1e-9)):
             return line
         return None
-
-    @property
-    def default_discretizer(self) -> dict:
-        """Icarus' bins (``street_discretizer``; the fine near-gap and near-zero-margin bins with ``fine_bins``)."""
-        return street_discretizer(
-            self.percept_names, float(self.settings.sensor_range_ft), fine=bool(self.settings.fine_bins)
-        )
 
     def _info(self, obs, action=None) -> dict:
         info = super()._info(obs, action)

@@ -209,7 +209,7 @@ def test_v1_default_bins_are_fine_near_the_gap_and_the_margin():
     assert bins["closing_speed"] == [-100, -10, -2.5, 2.5, 5, 10, 20, 100]
     assert bins["stopping_margin_ft"] == [-400, -20, -10, -5, 0, 5, 10, 20, 40, 80, 150, 499.9, 501]
     assert set(bins) == set(env.unwrapped.percept_names)
-    coarse = gym.make("pharos-street-v1", config={"road": {"preset": "mixed"}, "fine_bins": False})
+    coarse = gym.make("pharos-street-v1", config={"road": {"preset": "mixed"}, "fine_gap_bins": False})
     coarse.reset(seed=0)
     assert coarse.unwrapped.default_discretizer["gap_ahead"] == [0, 25, 50, 100, 200, 499.9, 501]
 
