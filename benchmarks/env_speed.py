@@ -2,8 +2,8 @@
 
 Random policy, fixed seed; episodes are reset as they end. Targets: >= 500 steps/s for
 pharos-accel-v0 and >= 10x highway-fast-v0 (issue #2); pharos-multilane-v1 at every traffic preset,
-heavy >= 50x highway-fast-v0 (issue 12); pharos-street-v0 at every street preset >= 50x highway-fast-v0
-(issue 13). Usage: python benchmarks/env_speed.py [--steps N] [--highway-steps M]
+heavy >= 50x highway-fast-v0 (issue 12); pharos-street-v0 and pharos-street-v1 (cross vehicles included)
+at every street preset >= 50x highway-fast-v0. Usage: python benchmarks/env_speed.py [--steps N] [--highway-steps M]
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # this checkout
 import envs  # noqa: F401  (registers pharos-*)
 from envs.env_config import TRAFFIC_PRESETS
 from envs.street.config import STREET_PRESETS
+from envs.street.config_v1 import STREET_V1_PRESETS
 
 
 def steps_per_second(env_id: str, steps: int, seed: int = 0, config: dict | None = None) -> float:
@@ -60,6 +61,10 @@ def main() -> None:
         preset: steps_per_second("pharos-street-v0", args.steps, args.seed, {"road": {"preset": preset}})
         for preset in STREET_PRESETS
     }
+    streets_v1 = {
+        preset: steps_per_second("pharos-street-v1", args.steps, args.seed, {"road": {"preset": preset}})
+        for preset in STREET_V1_PRESETS
+    }
     highway = steps_per_second("highway-fast-v0", args.highway_steps, args.seed)
     print(f"pharos-accel-v0:     {pharos:8.0f} steps/s")
     print(f"pharos-multilane-v0: {multilane:8.0f} steps/s")
@@ -68,6 +73,8 @@ def main() -> None:
         print(f"pharos-multilane-v1 {preset + ':':<8}{rate:8.0f} steps/s  ({rate / highway:.1f}x highway-fast-v0)")
     for preset, rate in streets.items():
         print(f"pharos-street-v0 {preset + ':':<15}{rate:8.0f} steps/s  ({rate / highway:.1f}x highway-fast-v0)")
+    for preset, rate in streets_v1.items():
+        print(f"pharos-street-v1 {preset + ':':<24}{rate:8.0f} steps/s  ({rate / highway:.1f}x highway-fast-v0)")
     print(f"highway-fast-v0:     {highway:8.0f} steps/s")
     print(f"ratio accel / highway-fast: {pharos / highway:.1f}x")
 

@@ -13,7 +13,7 @@ clearances: our red is [all-red, cross green, cross yellow (our yellow_s), all-r
 the cross street is the major road (a two-way stop): its vehicles do not stop.
 
 Arrivals are Poisson at ``cross_traffic.flow_vph`` per lane, at the lane's entry ``CROSS_REACH_M``
-from the centre line; an arrival waits while the entry is occupied (a queue beyond the view), at
+from the centre line (they leave ``CROSS_LEAVE_M`` past it); an arrival waits while the entry is occupied (a queue beyond the view), at
 most ``MAX_PENDING``. Only junctions near the robot are simulated (``ACTIVE_AHEAD_FT`` ahead to
 ``ACTIVE_BEHIND_FT`` behind); a junction starts ``WARMUP_S`` of simulated time before it comes into
 range, so its queues and gaps are as if it had always run. Each junction draws from its own generator,
@@ -27,7 +27,7 @@ import math
 import numpy as np
 from highway_env.vehicle.behavior import IDMVehicle
 
-from envs.street.road import LANE_WIDTH_M, StopLine, Street
+from envs.street.road import CROSS_STREET_M, LANE_WIDTH_M, StopLine, Street
 from envs.street.rules import STOP_DECELERATION_M_S2
 from envs.units import FT_PER_M, ft_to_m
 from envs.zombie_vehicle import ZombieVehicle
@@ -41,9 +41,13 @@ ZONE_HALF_M = LANE_WIDTH_M / 2 + IDMVehicle.WIDTH / 2
 """A cross vehicle is in the street's lane while its front is past -ZONE_HALF_M and its rear not past +ZONE_HALF_M."""
 GO_ACCELERATION_FTPS2 = 10.0
 """The acceleration a gap is judged for (envs.ACCELERATIONS_FTPS2's second-hardest)."""
-ACTIVE_AHEAD_FT = 800.0
+ACTIVE_AHEAD_FT = 500.0
+"""A junction runs from when the robot's front is this near (the default sensor range) ..."""
 ACTIVE_BEHIND_FT = 100.0
-WARMUP_S = 2 * CROSS_REACH_M / ft_to_m(30.0)
+"""... until its front is this far past the junction."""
+CROSS_LEAVE_M = CROSS_STREET_M
+"""A cross vehicle leaves when its rear is this far past the street's centre line (the drawn cross street's end)."""
+WARMUP_S = (CROSS_REACH_M + CROSS_LEAVE_M) / ft_to_m(30.0)
 """Time for the slowest cross car to cross the whole lane: after it, the lane is as in steady state."""
 MAX_PENDING = 5
 
@@ -71,26 +75,10 @@ class CrossVehicle(ZombieVehicle):
         self.target_speed = float(target_speed)
         self.s = 0.0
 
-    def idm(self, front: CrossVehicle | None, stop_s: float | None) -> float:
-        """IDM (``ZombieVehicle.acceleration``'s terms) along the lane: free road, the leader, a stop line."""
-        speed = self.speed
-        a_max = self.COMFORT_ACC_MAX
-        target = self.target_speed
-        acceleration = a_max * (1.0 - (max(speed, 0.0) / target) ** self.DELTA)
-        if front is not None:
-            d = max(front.s - self.s, 1e-2)
-            acceleration -= a_max * (self.desired_gap(self, front) / d) ** 2
-        if stop_s is not None:  # a standing car whose centre is half a length past the line
-            d = max(stop_s + self.LENGTH / 2 - self.s, 1e-2)
-            gap = self.DISTANCE_WANTED + speed * self.TIME_WANTED + speed * speed / (2 * self._sqrt_ab)
-            free = a_max * (1.0 - (max(speed, 0.0) / target) ** self.DELTA)
-            acceleration = min(acceleration, free - a_max * (gap / d) ** 2)
-        return max(-self.ACC_MAX, min(self.ACC_MAX, acceleration))
-
     def advance(self, acceleration: float, dt: float, sign: int) -> None:
         """Euler step along the lane (speed held >= 0); an impact from a collision moves and crashes it."""
         if self.crashed:
-            acceleration = -self.speed / dt if self.speed > 0 else 0.0
+            acceleration = -self.speed / dt
         self.s += self.speed * dt
         self.speed = max(self.speed + acceleration * dt, 0.0)
         self.position[1] = sign * (self.s - CROSS_REACH_M)
@@ -98,6 +86,36 @@ class CrossVehicle(ZombieVehicle):
             self.position += self.impact
             self.crashed = True
             self.impact = None
+
+
+IDM = IDMVehicle
+_A_MAX = IDM.COMFORT_ACC_MAX
+_TWO_SQRT_AB = 2 * math.sqrt(-IDM.COMFORT_ACC_MAX * IDM.COMFORT_ACC_MIN)
+_HALF_LENGTH = IDM.LENGTH / 2
+
+
+def idm_accelerations(vehicles: list[CrossVehicle], stop_s: float | None) -> list[float]:
+    """IDM for a lane's vehicles, leader first: ``ZombieVehicle.acceleration`` + ``desired_gap`` (the same
+    terms and constants; parallel vehicles, so dv = v - v_front), and against a standing car half a
+    length past ``stop_s`` for each that can stop there at 5 m/s^2 (None: no stop)."""
+    out = []
+    front_s = front_speed = None
+    s0, headway, delta, limit = IDM.DISTANCE_WANTED, IDM.TIME_WANTED, IDM.DELTA, IDM.ACC_MAX
+    for v in vehicles:
+        speed, s = v.speed, v.s
+        free = _A_MAX * (1.0 - (speed / v.target_speed) ** delta)
+        acceleration = free
+        if front_s is not None:
+            d = max(front_s - s, 1e-2)
+            gap = s0 + speed * headway + speed * (speed - front_speed) / _TWO_SQRT_AB
+            acceleration -= _A_MAX * (gap / d) ** 2
+        if stop_s is not None and stop_s - s - _HALF_LENGTH >= speed * speed / (2 * STOP_DECELERATION_M_S2):
+            d = max(stop_s + _HALF_LENGTH - s, 1e-2)
+            gap = s0 + speed * headway + speed * speed / _TWO_SQRT_AB
+            acceleration = min(acceleration, free - _A_MAX * (gap / d) ** 2)
+        out.append(-limit if acceleration < -limit else limit if acceleration > limit else acceleration)
+        front_s, front_speed = s, speed
+    return out
 
 
 class CrossLane:
@@ -121,8 +139,11 @@ class CrossLane:
         if self.rate_per_s > 0:
             self.next_arrival_s = time_s + float(self.rng.exponential(1.0 / self.rate_per_s))
 
-    def frame(self, road, time_s: float, dt: float) -> None:
-        """Arrivals up to ``time_s``, then every vehicle's IDM and step; vehicles past the far end leave."""
+    def frame(self, road, time_s: float, dt: float, stopping: bool) -> None:
+        """Arrivals up to ``time_s``, then every vehicle's IDM and step; vehicles past the far end leave.
+        ``stopping``: the cross light is not green (a signal's)."""
+        if not self.vehicles and self.next_arrival_s > time_s and not self.pending:
+            return
         while self.next_arrival_s <= time_s:
             self.pending = min(self.pending + 1, MAX_PENDING)
             self.next_arrival_s += float(self.rng.exponential(1.0 / self.rate_per_s))
@@ -131,20 +152,10 @@ class CrossLane:
             target = low if low == high else float(self.rng.uniform(low, high))
             self.vehicles.append(CrossVehicle(road, self, target, target))
             self.pending -= 1
-        stopping = self.line.kind == "signal" and cross_light(self.line, self.all_red_s, time_s) != "green"
-        front = None
-        accelerations = []
-        for v in self.vehicles:
-            stop_s = None
-            if stopping:
-                distance = self.stop_s - (v.s + v.LENGTH / 2)
-                if distance >= v.speed**2 / (2 * STOP_DECELERATION_M_S2):
-                    stop_s = self.stop_s
-            accelerations.append(v.idm(front, stop_s))
-            front = v
+        accelerations = idm_accelerations(self.vehicles, self.stop_s if stopping else None)
         for v, a in zip(self.vehicles, accelerations):
             v.advance(a, dt, self.sign)
-        if self.vehicles and self.vehicles[0].s - IDMVehicle.LENGTH / 2 > 2 * CROSS_REACH_M:
+        if self.vehicles and self.vehicles[0].s - IDMVehicle.LENGTH / 2 > CROSS_REACH_M + CROSS_LEAVE_M:
             self.vehicles.pop(0)
 
     def _entry_clear(self) -> bool:
@@ -167,6 +178,14 @@ class CrossLane:
                 return 0.0
             soonest = min(soonest, (entry - v.s - half) / max(v.speed, speed_floor_mps))
         return soonest
+
+
+def _frame(lanes: list[CrossLane], road, time_s: float, dt: float) -> None:
+    """One frame of a junction's lanes (its cross light once for both)."""
+    line = lanes[0].line
+    stopping = line.kind == "signal" and cross_light(line, lanes[0].all_red_s, time_s) != "green"
+    for lane in lanes:
+        lane.frame(road, time_s, dt, stopping)
 
 
 class CrossTraffic:
@@ -201,8 +220,7 @@ class CrossTraffic:
         self.update_active(road, dt)
         time_s = road.time_s
         for lanes in self.active.values():
-            for lane in lanes:
-                lane.frame(road, time_s, dt)
+            _frame(lanes, road, time_s, dt)
         self._collisions(road.robot, dt)
 
     def update_active(self, road, dt: float) -> None:
@@ -228,8 +246,7 @@ class CrossTraffic:
         for lane in lanes:
             lane.start(start)
         for k in range(1, frames + 1):
-            for lane in lanes:
-                lane.frame(road, start + k * dt, dt)
+            _frame(lanes, road, start + k * dt, dt)
         self.active[line.index] = lanes
 
     def _collisions(self, robot, dt: float) -> None:
