@@ -13,11 +13,12 @@ clearances: our red is [all-red, cross green, cross yellow (our yellow_s), all-r
 the cross street is the major road (a two-way stop): its vehicles do not stop.
 
 Arrivals are Poisson at ``cross_traffic.flow_vph`` per lane, at the lane's entry ``CROSS_REACH_M``
-from the centre line (they leave ``CROSS_LEAVE_M`` past it); an arrival waits while the entry is occupied (a queue beyond the view), at
-most ``MAX_PENDING``. Only junctions near the robot are simulated (``ACTIVE_AHEAD_FT`` ahead to
-``ACTIVE_BEHIND_FT`` behind); a junction starts ``WARMUP_S`` of simulated time before it comes into
-range, so its queues and gaps are as if it had always run. Each junction draws from its own generator,
-spawned from one SeedSequence per lap, so its traffic does not depend on when it comes into range.
+from the centre line (they leave ``CROSS_LEAVE_M`` past it); an arrival waits while the entry is
+occupied (a queue beyond the view), at most ``MAX_PENDING``. Only junctions near the robot are
+simulated (``ACTIVE_AHEAD_FT`` ahead to ``ACTIVE_BEHIND_FT`` behind); a junction starts ``WARMUP_S``
+of simulated time before it comes into range, so its queues and gaps are as if it had always run.
+Each junction draws from its own generator, spawned from one SeedSequence per lap, so its traffic
+does not depend on when it comes into range.
 """
 
 from __future__ import annotations
@@ -191,13 +192,14 @@ def _frame(lanes: list[CrossLane], road, time_s: float, dt: float) -> None:
 class CrossTraffic:
     """The cross lanes of every junction with cross vehicles; only those near the robot are simulated."""
 
-    def __init__(self, street: Street, settings, seed: int, all_red_s: dict[int, float]) -> None:
+    def __init__(self, street: Street, settings, seed: int, all_red_s: dict[int, float], enabled: bool = True) -> None:
         cross = settings.cross_traffic
         self.settings = cross
         self.junctions = [
             line
             for line in street.stop_lines
-            if cross.flow_vph > 0
+            if enabled
+            and cross.flow_vph > 0
             and ((line.kind == "signal" and line.cross_traffic) or (line.kind == "stop_sign" and cross.at_stop_signs))
         ]
         self.all_red_s = all_red_s

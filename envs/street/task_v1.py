@@ -84,11 +84,9 @@ class StreetV1Percepts(StreetPercepts):
             state, since = line.light(road.time_s)
             if state == "yellow":
                 values["light_time_left_s"] = line.yellow_s - since
-        elif in_range and road.cross is not None:
+        elif in_range:
             enough = road.cross.gap_enough(line, front, speed, robot.LENGTH * FT_PER_M)
             values["cross_gap_enough"] = 2.0 if enough else 1.0
-        elif in_range:
-            values["cross_gap_enough"] = 2.0
         sign = next(((at, limit) for at, limit in street.speed_signs_ft if at > x), None)
         sign_in_range = sign is not None and sign[0] - front <= r
         values["distance_to_speed_sign"] = max(sign[0] - front, 0.0) if sign_in_range else r
@@ -156,9 +154,8 @@ class PharosStreetV1Env(PharosStreetEnv):
         road = super()._make_road()
         all_red = {line.index: self._all_red_s(line) for line in self.street.stop_lines if line.kind == "signal"}
         self.all_red_s = all_red
-        if s.other_vehicles():
-            seed = int(self.np_random.integers(2**63))
-            road.cross = CrossTraffic(self.street, s, seed, all_red)
+        seed = int(self.np_random.integers(2**63)) if s.other_vehicles() else 0
+        road.cross = CrossTraffic(self.street, s, seed, all_red, enabled=s.other_vehicles())
         return road
 
     def _all_red_s(self, line) -> float:
@@ -175,8 +172,7 @@ class PharosStreetV1Env(PharosStreetEnv):
 
     def _reset(self) -> None:
         super()._reset()
-        if self.road.cross is not None:  # the junctions in range at the start, warmed up
-            self.road.cross.update_active(self.road, self._frame_dt_s)
+        self.road.cross.update_active(self.road, self._frame_dt_s)  # the junctions in range, warmed up
         self._last_terms["violation_committed"] = 0.0
         self._charged: set[int] = set()
         self._crossings_seen = 0
@@ -236,8 +232,7 @@ class PharosStreetV1Env(PharosStreetEnv):
         info["light_state"] = state
         info["distance_to_stop_line_ft"] = float(line.line_ft - front) if in_range else r
         info["violations_committed"] = int(getattr(self, "violations_committed", 0))
-        cross = self.road.cross
-        info["cross_vehicles"] = 0 if cross is None else sum(1 for _ in cross.vehicles())
+        info["cross_vehicles"] = sum(1 for _ in self.road.cross.vehicles())
         return info
 
     def render(self):

@@ -83,15 +83,16 @@ def run(args: argparse.Namespace) -> int:
         training_laps=not args.no_gap,
     )
     summaries = result["episodes"]
+    rules = bool(summaries) and all(s.violations is not None for s in summaries)  # a street: violations too
     print(
         f"{'episode':>7} {'steps':>6} {'lap time (s)':>12} {'mean speed (ft/s)':>17} "
-        f"{'above limit (s)':>15} {'collisions':>10} {'filtered':>8}"
+        f"{'above limit (s)':>15} {'collisions':>10} {'filtered':>8}" + (f" {'violations':>10}" if rules else "")
     )
     for k, s in enumerate(summaries):
         lap = f"{s.lap_time_s:.1f}" if s.lap_time_s is not None else "not done"
         print(
             f"{k:>7} {s.steps:>6} {lap:>12} {s.mean_speed_ftps:>17.1f} {s.time_above_limit_s:>15.1f} "
-            f"{s.collisions:>10} {s.filtered_commands:>8}"
+            f"{s.collisions:>10} {s.filtered_commands:>8}" + (f" {s.violations:>10}" if rules else "")
         )
     overall = aggregate(summaries)
     print(
@@ -99,6 +100,9 @@ def run(args: argparse.Namespace) -> int:
         + (f"{overall['mean_lap_time_s']:.2f} s" if overall["mean_lap_time_s"] is not None else "no lap completed")
         + f" ({overall['laps_completed']}/{overall['episodes']} laps completed)"
     )
+    if rules:
+        violations = sum(s.violations for s in summaries)
+        print(f"violations: {violations}, collisions: {overall['collisions']} in {len(summaries)} laps")
     if result["held_out"]:
         print(f"laps: {len(summaries)} held-out laps of run seed {result['run_seed']} (never trained on)")
     out = Path(args.out or result["default_out"])

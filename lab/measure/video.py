@@ -8,7 +8,11 @@ to every frame
 * a strip map of the whole segment: the robot (red) and the other cars (grey) on every lane, with
   ticks every 500 ft, so progress along the lap is visible at a glance;
 * a readout: lap time, speed and the speed limit, lap, position on the segment, the command asked
-  for and the filter's reason when it changed the command, and the playback speed.
+  for and the filter's reason when it changed the command, and the playback speed;
+* on a street (``pharos-street-v0``/``-v1``): the strip map also shows each stop line (white), its
+  light in its current colour or a stop sign (red square) above it, the bends (ochre) and the speed
+  signs with their limit; the readout adds the next stop line's light and distance and the
+  violations so far.
 
 Playback is real time by default: one frame per decision, each shown for the decision interval
 divided by ``speed_up`` (stated on the frame and by the command). GIFs are written with Pillow;
@@ -134,6 +138,9 @@ class ReadoutWrapper(gym.Wrapper):
             second += "   crashed" if info.get("crashed") else "   end of lap"
         speed_note = "real time" if self.speed_up == 1 else f"{self.speed_up:g}x real time"
         lines = [first, second + f"   [{speed_note}]"]
+        street = street_line(base, info)
+        if street is not None:
+            lines.append(street)
         if self._traffic is not None:
             lines.append(traffic_line(self._traffic))
         return lines
@@ -155,7 +162,49 @@ class ReadoutWrapper(gym.Wrapper):
             "lanes": lanes,
             "robot": (float(robot.position[0]) * FT_PER_M, int(robot.lane_index[2])),
             "cars": cars,
+            "street": street_features(base),
         }
+
+
+LIGHT_RGB = {"green": (40, 200, 60), "yellow": (240, 200, 0), "red": (230, 30, 30)}
+STOP_SIGN_RGB = (200, 20, 20)
+BEND_RGB = (150, 120, 60)
+
+
+def street_features(base) -> dict[str, list] | None:
+    """A street's stop lines (ft, light state or "stop_sign"), bends (start, end ft) and speed signs
+    (ft, limit ft/s) now, for the strip map; None off a street."""
+    street = getattr(base, "street", None)
+    road = getattr(base, "road", None)
+    if street is None or road is None:
+        return None
+    time_s = float(getattr(road, "time_s", 0.0))
+    lines = [
+        (line.line_ft, line.light(time_s)[0] if line.kind == "signal" else "stop_sign") for line in street.stop_lines
+    ]
+    return {
+        "lines": lines,
+        "bends": [(bend.start_ft, bend.end_ft) for bend in street.bends],
+        "speed_signs": list(street.speed_signs_ft),
+    }
+
+
+def street_line(base, info: dict) -> str | None:
+    """The readout's street line: the next stop line's light (or stop sign) and distance, violations so far."""
+    street = getattr(base, "street", None)
+    if street is None or "violations" not in info:
+        return None
+    robot = base.vehicle
+    from envs.units import FT_PER_M
+
+    front = (float(robot.position[0]) + robot.LENGTH / 2) * FT_PER_M
+    line = street.next_stop_line(front)
+    if line is None:
+        ahead = "no stop line ahead"
+    else:
+        state = line.light(base.road.time_s)[0].upper() if line.kind == "signal" else "stop sign"
+        ahead = f"next stop line: {state}, {line.line_ft - front:4.0f} ft ahead"
+    return f"{ahead}   violations so far: {int(info['violations'])}"
 
 
 def traffic_line(traffic: dict) -> str:
@@ -178,19 +227,23 @@ def compose_frame(view: np.ndarray, lines: list[str], strip: dict[str, Any] | No
     height, width = view.shape[:2]
     font = ImageFont.load_default(size=12)
     lines = _wrapped(lines, font, width - 12)
-    strip_px = 0 if strip is None else strip["lanes"] * LANE_PX + 14
+    street = None if strip is None else strip.get("street")
+    strip_px = 0 if strip is None else strip["lanes"] * LANE_PX + 14 + (STREET_PX if street else 0)
     canvas = Image.new("RGB", (width, height + strip_px + LINE_PX * len(lines) + 6), (255, 255, 255))
     canvas.paste(Image.fromarray(view[..., :3]), (0, 0))
     draw = ImageDraw.Draw(canvas)
     y = height
     if strip is not None:
         margin, span = 8, width - 16
-        top = y + 4
+        top = y + 4 + (STREET_PX - 4 if street else 0)
         bottom = top + strip["lanes"] * LANE_PX
         draw.rectangle((margin, top, margin + span, bottom), fill=(90, 90, 90))
 
         def x_of(ft: float) -> float:
             return margin + span * min(max(ft / strip["length_ft"], 0.0), 1.0)
+
+        if street:
+            _draw_street(draw, street, x_of, top, bottom, font)
 
         tick = 0.0
         while tick <= strip["length_ft"]:
@@ -207,6 +260,28 @@ def compose_frame(view: np.ndarray, lines: list[str], strip: dict[str, Any] | No
         draw.text((6, y), line, fill=(0, 0, 0), font=font)
         y += LINE_PX
     return np.asarray(canvas)
+
+
+STREET_PX = 16
+"""Room above the strip map for the lights, stop signs and speed-sign limits of a street."""
+
+
+def _draw_street(draw, street: dict, x_of, top: float, bottom: float, font) -> None:
+    """Bends as ochre bands, stop lines white across the strip, above each its light or a stop sign,
+    speed signs as a tick with the limit."""
+    for start, end in street["bends"]:
+        draw.rectangle((x_of(start), top, max(x_of(end), x_of(start) + 1), bottom), fill=BEND_RGB)
+    for at, state in street["lines"]:
+        x = x_of(at)
+        draw.line((x, top, x, bottom), fill=(255, 255, 255), width=2)
+        if state == "stop_sign":
+            draw.rectangle((x - 4, top - 11, x + 4, top - 3), fill=STOP_SIGN_RGB)
+        else:
+            draw.ellipse((x - 4, top - 11, x + 4, top - 3), fill=LIGHT_RGB[state], outline=(0, 0, 0))
+    for at, limit in street["speed_signs"]:
+        x = x_of(at)
+        draw.line((x, top - 3, x, bottom), fill=(0, 0, 0))
+        draw.text((x + 2, top - 14), f"{limit:.0f}", fill=(0, 0, 0), font=font)
 
 
 def _wrapped(lines: list[str], font, width_px: float) -> list[str]:

@@ -221,7 +221,7 @@ def test_presets_build_and_their_percepts_follow_the_features(preset):
     kinds = [s["type"] for s in info["street"]]
     if preset == "intersection_no_traffic":
         assert kinds == ["straight", "signal", "straight", "stop_sign"]
-        assert env.unwrapped.road.cross is None and len(env.unwrapped.road.vehicles) == 1  # the robot alone
+        assert not env.unwrapped.road.cross.junctions and len(env.unwrapped.road.vehicles) == 1  # the robot alone
     assert "closing_speed" in env.unwrapped.percept_names
 
 
