@@ -287,3 +287,33 @@ def test_impossible_cross_traffic_is_a_one_line_error(config, message):
 def test_v1_default_config_validates_every_preset():
     for preset in STREET_V1_PRESETS:
         StreetV1Config(road={"preset": preset})
+
+
+@pytest.mark.parametrize("env_id", ["pharos-street-v0", "pharos-street-v1"])
+def test_segments_are_parsed_once_per_config_not_per_reset(env_id, monkeypatch):
+    import envs.street.config as config
+    import envs.street.generate as generate
+
+    calls = {"parse": 0, "generate": 0}
+    parse, validate = config.parse_segment, config.GenerateConfig.__init__
+
+    def counted_parse(*args, **kwargs):
+        calls["parse"] += 1
+        return parse(*args, **kwargs)
+
+    def counted_validate(self, *args, **kwargs):
+        calls["generate"] += 1
+        validate(self, *args, **kwargs)
+
+    fixed = gym.make(env_id, config={"road": {"segments": [STRAIGHT, {"type": "signal"}]}})
+    generated = gym.make(env_id)
+    fixed.reset(seed=0)
+    generated.reset(seed=0)
+    monkeypatch.setattr(generate, "parse_segment", counted_parse)
+    monkeypatch.setattr(config.GenerateConfig, "__init__", counted_validate)
+    fixed.reset(seed=1)
+    assert calls == {"parse": 0, "generate": 0}  # the models of the config, as they are
+    _, info = generated.reset(seed=1)
+    blocks = sum(1 for s in info["street"] if s["type"] != "straight")
+    assert calls["generate"] == 0  # the preset's spec, validated with the config
+    assert calls["parse"] in (blocks, blocks + 1)  # each drawn block once (+ one that did not fit); straights typed
