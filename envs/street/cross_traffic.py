@@ -42,14 +42,17 @@ ZONE_HALF_M = LANE_WIDTH_M / 2 + IDMVehicle.WIDTH / 2
 """A cross vehicle is in the street's lane while its front is past -ZONE_HALF_M and its rear not past +ZONE_HALF_M."""
 GO_ACCELERATION_FTPS2 = 10.0
 """The acceleration a gap is judged for (envs.ACCELERATIONS_FTPS2's second-hardest)."""
-ACTIVE_AHEAD_FT = 500.0
-"""A junction runs from when the robot's front is this near (the default sensor range) ..."""
-ACTIVE_BEHIND_FT = 100.0
-"""... until its front is this far past the junction."""
+ACTIVE_AHEAD_FT = 400.0
+"""A junction runs from when the robot's front is this near (9 s at the 44 ft/s limit; before it its
+warm-up gives the state it would have had) ..."""
+ACTIVE_BEHIND_FT = 40.0
+"""... until its front is this far past the junction's end (its rear, 16.4 ft behind, is then clear)."""
 CROSS_LEAVE_M = CROSS_STREET_M
 """A cross vehicle leaves when its rear is this far past the street's centre line (the drawn cross street's end)."""
-WARMUP_S = (CROSS_REACH_M + CROSS_LEAVE_M) / ft_to_m(30.0)
-"""Time for the slowest cross car to cross the whole lane: after it, the lane is as in steady state."""
+WARMUP_S = CROSS_REACH_M / ft_to_m(30.0)
+"""A junction is simulated this long (13 s) before it comes into range: the slowest cross car then has
+come from the lane's entry to the street, so every car that can reach the street soon is there with
+the queue the lights gave it (the lane past the street fills before the robot, 400 ft away, arrives)."""
 MAX_PENDING = 5
 
 
@@ -252,11 +255,16 @@ class CrossTraffic:
         self.active[line.index] = lanes
 
     def _collisions(self, robot, dt: float) -> None:
+        """highway-env's collision test of the robot with the cross vehicles that could touch it this frame."""
         x, y = float(robot.position[0]), float(robot.position[1])
         reach = robot.LENGTH + robot.speed * dt + IDMVehicle.LENGTH
-        for v in self.vehicles():
-            if abs(float(v.position[0]) - x) < reach and abs(float(v.position[1]) - y) < reach:
-                robot.handle_collisions(v, dt)
+        for lanes in self.active.values():
+            if abs(lanes[0].x_m - x) >= reach + LANE_WIDTH_M:
+                continue
+            for lane in lanes:
+                for v in lane.vehicles:
+                    if abs(float(v.position[0]) - x) < reach and abs(float(v.position[1]) - y) < reach:
+                        robot.handle_collisions(v, dt)
 
     def gap_enough(self, line: StopLine, front_ft: float, speed_ftps: float, length_ft: float) -> bool:
         """True when a car with its front at ``front_ft`` driving ``speed_ftps``, accelerating at 10 ft/s^2,

@@ -152,12 +152,14 @@ def test_same_seed_same_cross_traffic():
     def positions(seed):
         env = gym.make("pharos-street-v1", config={"road": {"preset": "intersections"}})
         env.reset(seed=seed)
-        for _ in range(40):
+        seen = []
+        for _ in range(80):
+            seen += [tuple(v.position) for v in env.unwrapped.road.cross.vehicles()]
             if env.step(4)[2]:
                 break
-        return [tuple(v.position) for v in env.unwrapped.road.cross.vehicles()]
+        return seen
 
-    assert positions(3) == positions(3) and positions(3) != positions(4)
+    assert positions(3) == positions(3) and positions(3) and positions(3) != positions(4)
 
 
 def test_v1_percepts_known_values():
