@@ -26,10 +26,10 @@ SECONDS = {"intersections": 14.0, "closely_spaced": 24.0, "bends": 14.0, "mixed"
 
 SECONDS_V1 = {
     "intersection_no_traffic": 17.0,
-    "intersections": 78.0,
-    "closely_spaced": 8.0,
+    "intersections": 43.0,
+    "closely_spaced": 17.0,
     "bends": 9.0,
-    "mixed": 68.0,
+    "mixed": 76.5,
 }
 """v1: a red light ahead (no traffic), cross vehicles at a stop sign or a light in view, a bend."""
 
