@@ -146,7 +146,7 @@ class CrossLane:
     def frame(self, road, time_s: float, dt: float, stopping: bool) -> None:
         """Arrivals up to ``time_s``, then every vehicle's IDM and step; vehicles past the far end leave.
         ``stopping``: the cross light is not green (a signal's)."""
-        if not self.vehicles and self.next_arrival_s > time_s and not self.pending:
+        if self.idle(time_s):
             return
         while self.next_arrival_s <= time_s:
             self.pending = min(self.pending + 1, MAX_PENDING)
@@ -161,6 +161,10 @@ class CrossLane:
             v.advance(a, dt, self.sign)
         if self.vehicles and self.vehicles[0].s - IDMVehicle.LENGTH / 2 > CROSS_REACH_M + CROSS_LEAVE_M:
             self.vehicles.pop(0)
+
+    def idle(self, time_s: float) -> bool:
+        """No vehicle on the lane and none arriving by ``time_s``: the frame changes nothing."""
+        return not self.vehicles and not self.pending and self.next_arrival_s > time_s
 
     def _entry_clear(self) -> bool:
         if not self.vehicles:
@@ -186,6 +190,8 @@ class CrossLane:
 
 def _frame(lanes: list[CrossLane], road, time_s: float, dt: float) -> None:
     """One frame of a junction's lanes (its cross light once for both)."""
+    if all(lane.idle(time_s) for lane in lanes):
+        return
     line = lanes[0].line
     stopping = line.kind == "signal" and cross_light(line, lanes[0].all_red_s, time_s) != "green"
     for lane in lanes:
@@ -214,6 +220,10 @@ class CrossTraffic:
 
     def lanes_at(self, line: StopLine) -> list[CrossLane]:
         return self.active.get(line.index, [])
+
+    def count(self) -> int:
+        """Cross vehicles simulated now."""
+        return sum(len(lane.vehicles) for lanes in self.active.values() for lane in lanes)
 
     def vehicles(self):
         for lanes in self.active.values():

@@ -232,7 +232,7 @@ class PharosStreetV1Env(PharosStreetEnv):
         info["light_state"] = state
         info["distance_to_stop_line_ft"] = float(line.line_ft - front) if in_range else r
         info["violations_committed"] = int(getattr(self, "violations_committed", 0))
-        info["cross_vehicles"] = sum(1 for _ in self.road.cross.vehicles())
+        info["cross_vehicles"] = self.road.cross.count()
         return info
 
     def render(self):

@@ -274,6 +274,10 @@ STRAIGHT = {"type": "straight", "length_ft": 100}
             "a junction has one control",
         ),
         (
+            {"road": {"segments": [STRAIGHT]}, "percepts": ["speed", "gap_ahead", "cross_gap_enough"]},
+            "config key 'percepts': 'cross_gap_enough' needs a stop_sign on the road, and this road has none",
+        ),
+        (
             {"road": {"preset": "mixed"}, "cross_traffic": {"flow_vph": 400}},
             "config key 'cross_traffic.flow_vph': 400 vehicles/h per cross lane is more than the junction can pass, "
             "249 (saturation flow x cross green 7 s / cycle 39 s)",
