@@ -23,6 +23,7 @@ ENV_IDS = {
     "pharos-multilane-active-v0": "envs.active_perception:PharosMultilaneActiveEnv",
     "pharos-street-v0": "envs.street.task:PharosStreetEnv",
     "pharos-street-active-v0": "envs.street.active:PharosStreetActiveEnv",
+    "pharos-street-v1": "envs.street.task_v1:PharosStreetV1Env",
     "pharos-remote-v0": "pharos_remote.client:RemoteEnv",
 }
 """The one table of env ids: id -> entry point. The docs' config table (``tools.config_table``) has a

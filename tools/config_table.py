@@ -63,13 +63,20 @@ def _default(model: type[BaseModel], key: str) -> object:
     return value
 
 
+def _is_segment(item_type: object) -> bool:
+    """A ``road.segments`` item: the discriminated union of the segment models."""
+    if typing.get_origin(item_type) is typing.Annotated:
+        item_type = typing.get_args(item_type)[0]
+    return item_type is typing.Any or any(m in typing.get_args(item_type) for m in SEGMENT_TYPES.values())
+
+
 def _type(field: FieldInfo) -> str:
     annotation = field.annotation
     optional = type(None) in typing.get_args(annotation)
     bare = bare_annotation(annotation)
     if typing.get_origin(bare) is list:
         item_type = item_annotation(bare)
-        item = "number" if is_number(item_type) else "segment dict" if item_type is typing.Any else "name"
+        item = "number" if is_number(item_type) else "segment dict" if _is_segment(item_type) else "name"
         text = f"list of {item}s"
     elif typing.get_origin(bare) is dict:
         text = "map of name to number"

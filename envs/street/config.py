@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import Field, StrictStr, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, StrictStr, ValidationError, field_validator, model_validator
 
 from envs.env_config import (
     MAX_REWARD_WEIGHT,
@@ -156,7 +156,10 @@ class SpeedSignSegment(_Segment):
 SEGMENT_TYPES: dict[str, type[_Segment]] = {
     m.kind: m for m in (StraightSegment, BendSegment, SignalSegment, StopSignSegment, SpeedSignSegment)
 }
-Segment = StraightSegment | BendSegment | SignalSegment | StopSignSegment | SpeedSignSegment
+Segment = Annotated[
+    StraightSegment | BendSegment | SignalSegment | StopSignSegment | SpeedSignSegment, Field(discriminator="type")
+]
+"""One ``road.segments`` item: the union of the segment models, told apart by ``type``."""
 
 
 def parse_segment(index: int, raw: object) -> _Segment:
@@ -184,12 +187,18 @@ def check_layout(segments: list[_Segment], road_length_ft: float | None = None, 
     for i, segment in enumerate(segments):
         if segment.kind in ("signal", "stop_sign"):
             if previous_junction is not None and previous_junction[1] == at:
+                if {segment.kind, previous_junction[2]} == {"signal", "stop_sign"}:
+                    raise ConfigError(
+                        f"({segment.kind}) shares the junction of segment {previous_junction[0]} "
+                        f"({previous_junction[2]}); a junction has one control",
+                        key=f"{where}{i}",
+                    )
                 raise ConfigError(
                     f"({segment.kind}) overlaps the junction of segment {previous_junction[0]} (two intersections "
                     "need a straight or bend between them)",
                     key=f"{where}{i}",
                 )
-            previous_junction = (i, at + segment.length_along_ft)
+            previous_junction = (i, at + segment.length_along_ft, segment.kind)
         at += segment.length_along_ft
         if road_length_ft is not None and at > road_length_ft:
             raise ConfigError(
@@ -343,7 +352,7 @@ class RoadConfig(StrictModel):
     """The street: ``segments`` if given, else ``generate``, else ``preset`` (as traffic's count beats its
     density beats its preset), so ``{"road": {"segments": [...]}}`` over the default preset needs no null."""
 
-    segments: list[Any] | None = Field(
+    segments: list[Segment] | None = Field(
         None,
         description="the segments in order, each a dict with 'type' (straight, bend, signal, stop_sign, "
         "speed_sign) and that type's keys (docs/environment.md, the segment table)",
@@ -364,7 +373,7 @@ class RoadConfig(StrictModel):
             raise ValueError(f"must be at most {MAX_SEGMENTS} segments (MAX_SEGMENTS), got {len(value)}")
         segments = [parse_segment(i, raw) for i, raw in enumerate(value)]
         check_layout(segments)
-        return [s.model_dump() for s in segments]
+        return segments  # the models: parsed once per config, not per reset
 
     @model_validator(mode="after")
     def _some_source(self) -> RoadConfig:
@@ -372,18 +381,23 @@ class RoadConfig(StrictModel):
             raise ValueError("must set one of 'segments', 'generate', 'preset'")
         return self
 
+    PRESETS: ClassVar[dict[str, dict[str, Any]]] = STREET_PRESETS
+    GENERATE: ClassVar[type[GenerateConfig]] = GenerateConfig
+    _preset_spec: GenerateConfig | None = PrivateAttr(None)
+
     def generate_spec(self) -> GenerateConfig | None:
-        """The generate spec this road samples from (a preset's), or None for fixed segments."""
+        """The generate spec this road samples from (a preset's, validated once), or None for fixed segments."""
         if self.segments is not None:
             return None
         if self.generate is not None:
             return self.generate
-        return GenerateConfig(**STREET_PRESETS[self.preset])
+        if self._preset_spec is None:
+            self._preset_spec = self.GENERATE(**self.PRESETS[self.preset])
+        return self._preset_spec
 
     def fixed_segments(self) -> list[_Segment] | None:
-        if self.segments is None:
-            return None
-        return [parse_segment(i, raw) for i, raw in enumerate(self.segments)]
+        """The fixed segments' models (immutable, parsed when the config was), or None."""
+        return None if self.segments is None else list(self.segments)
 
 
 STREET_PERCEPT_DESCRIPTIONS = {

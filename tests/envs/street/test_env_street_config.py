@@ -45,7 +45,11 @@ STRAIGHT = {"type": "straight", "length_ft": 100}
         ),
         (
             road(STRAIGHT, {"type": "signal"}, {"type": "stop_sign"}),
-            "road.segments.2 (stop_sign) overlaps the junction of segment 1 (two "
+            "road.segments.2 (stop_sign) shares the junction of segment 1 (signal); a junction has one control",
+        ),
+        (
+            road(STRAIGHT, {"type": "signal"}, {"type": "signal"}),
+            "road.segments.2 (signal) overlaps the junction of segment 1 (two "
             "intersections need a straight or bend between them)",
         ),
         (
