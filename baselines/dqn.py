@@ -11,11 +11,12 @@ and exploration schedule carry over. See docs/baselines.md.
 
 from __future__ import annotations
 
-import zipfile
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 
+from baselines import sb3_zip
 from baselines.dqn_config import DqnConfig
 from icarus_common.errors import UserError
 
@@ -46,15 +47,49 @@ def build(config: DqnConfig, env: gym.Env, seed: int):
     return DQN("MlpPolicy", env, seed=seed, verbose=0, device="cpu", **config.sb3_kwargs())
 
 
-def load(path: Path, env: gym.Env | None = None):
-    """``DQN.load(path, env=env)``: network, optimiser, step count and schedules as saved."""
+def serialized_entries(config: DqnConfig, env: gym.Env) -> dict[str, Any]:
+    """The objects SB3 pickles into a DQN zip, as ``config`` and ``env`` build them (see :mod:`baselines.sb3_zip`)."""
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.buffers import ReplayBuffer
+    from stable_baselines3.common.type_aliases import TrainFreq, TrainFrequencyUnit
+    from stable_baselines3.common.utils import FloatSchedule, LinearSchedule
+
+    frequency = config.train_freq if isinstance(config.train_freq, tuple) else (config.train_freq, "step")
+    return {
+        "policy_class": DQN.policy_aliases["MlpPolicy"],
+        "policy_kwargs": config.policy_kwargs.to_sb3(),
+        "observation_space": env.observation_space,
+        "action_space": env.action_space,
+        "replay_buffer_class": ReplayBuffer,
+        "train_freq": TrainFreq(frequency[0], TrainFrequencyUnit(frequency[1])),
+        "lr_schedule": FloatSchedule(config.learning_rate),
+        "exploration_schedule": LinearSchedule(
+            config.exploration_initial_eps, config.exploration_final_eps, config.exploration_fraction
+        ),
+    }
+
+
+def config_from_data(data: dict[str, Any]) -> DqnConfig:
+    """The agent config a zip's entries show (network and schedules), for a load without the experiment file."""
+    return DqnConfig(
+        policy_kwargs=sb3_zip.policy_kwargs_from_data(data),
+        **{key: data[key] for key in ("learning_rate", "exploration_fraction", "exploration_initial_eps",
+                                      "exploration_final_eps") if key in data},
+    )  # fmt: skip
+
+
+def load(path: Path, env: gym.Env | None = None, config: DqnConfig | None = None):
+    """``DQN.load(path, env=env)`` without unpickling: network, optimiser, step count and schedules as saved.
+
+    :param env: the env the model runs on; without one the spaces are rebuilt from the zip's descriptions
+    :param config: the experiment's agent section; a model trained with another architecture or
+        schedule is refused. Without one, the network and schedules the zip describes (the train
+        frequency, which SB3 does not describe, is DqnConfig's default)
+    """
     from stable_baselines3 import DQN
 
     if env is not None:
         _check_env(env)
-    # The zip does not hold the agent section: use DqnConfig's default thread count (resume, evaluate).
-    set_torch_threads(DqnConfig.model_fields["torch_num_threads"].default)
-    try:
-        return DQN.load(path, env=env, device="cpu")
-    except (ValueError, KeyError, OSError, zipfile.BadZipFile) as error:  # bad zip, spaces that do not match the env
-        raise UserError(f"{path}: cannot load as a DQN model: {error}") from None
+    set_torch_threads((config or DqnConfig()).torch_num_threads)
+    return sb3_zip.load(DQN, path, env, lambda data, space_env: serialized_entries(
+        config if config is not None else config_from_data(data), space_env))  # fmt: skip

@@ -7,14 +7,14 @@ needs nothing PPO-specific; observations are scaled inside the policy. Checkpoin
 
 from __future__ import annotations
 
-import zipfile
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 
+from baselines import sb3_zip
 from baselines.dqn import _check_env, set_torch_threads
 from baselines.ppo_config import PpoConfig
-from icarus_common.errors import UserError
 
 
 def build(config: PpoConfig, env: gym.Env, seed: int):
@@ -26,14 +26,42 @@ def build(config: PpoConfig, env: gym.Env, seed: int):
     return PPO("MlpPolicy", env, seed=seed, verbose=0, device="cpu", **config.sb3_kwargs())
 
 
-def load(path: Path, env: gym.Env | None = None):
-    """``PPO.load(path, env=env)``: networks, optimiser and step count as saved."""
+def serialized_entries(config: PpoConfig, env: gym.Env) -> dict[str, Any]:
+    """The objects SB3 pickles into a PPO zip, as ``config`` and ``env`` build them (see :mod:`baselines.sb3_zip`)."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.buffers import RolloutBuffer
+    from stable_baselines3.common.utils import FloatSchedule
+
+    return {
+        "policy_class": PPO.policy_aliases["MlpPolicy"],
+        "policy_kwargs": config.policy_kwargs.to_sb3(),
+        "observation_space": env.observation_space,
+        "action_space": env.action_space,
+        "rollout_buffer_class": RolloutBuffer,
+        "clip_range": FloatSchedule(config.clip_range),
+        "lr_schedule": FloatSchedule(config.learning_rate),
+    }
+
+
+def config_from_data(data: dict[str, Any]) -> PpoConfig:
+    """The agent config a zip's entries show (network, learning rate, clipping), for a load without an experiment."""
+    return PpoConfig(
+        policy_kwargs=sb3_zip.policy_kwargs_from_data(data),
+        clip_range=sb3_zip.schedule_value(data, "clip_range"),
+        **({"learning_rate": data["learning_rate"]} if "learning_rate" in data else {}),
+    )
+
+
+def load(path: Path, env: gym.Env | None = None, config: PpoConfig | None = None):
+    """``PPO.load(path, env=env)`` without unpickling: networks, optimiser and step count as saved.
+
+    :param env: the env the model runs on; without one the spaces are rebuilt from the zip's descriptions
+    :param config: the experiment's agent section; without one, the network and schedules the zip describes
+    """
     from stable_baselines3 import PPO
 
     if env is not None:
         _check_env(env)
-    set_torch_threads(PpoConfig.model_fields["torch_num_threads"].default)
-    try:
-        return PPO.load(path, env=env, device="cpu")
-    except (ValueError, KeyError, OSError, zipfile.BadZipFile) as error:
-        raise UserError(f"{path}: cannot load as a PPO model: {error}") from None
+    set_torch_threads((config or PpoConfig()).torch_num_threads)
+    return sb3_zip.load(PPO, path, env, lambda data, space_env: serialized_entries(
+        config if config is not None else config_from_data(data), space_env))  # fmt: skip

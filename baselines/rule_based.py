@@ -25,6 +25,7 @@ import numpy as np
 from baselines.expert_driver import ExpertDriver
 from baselines.rule_based_config import RuleBasedConfig
 from icarus.config import check_seed
+from icarus_common import model_files
 from icarus_common.atomic import atomic_write_text
 from icarus_common.errors import UserError, validate_model
 from icarus_common.sb3_surface import SB3Surface
@@ -151,8 +152,11 @@ class RuleBasedDriver(SB3Surface):
     def load(cls, path: str | os.PathLike, env=None) -> RuleBasedDriver:
         name = os.fspath(path)
         try:
-            payload: Any = json.loads(Path(path).read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+            model_files.check_regular_file(name)
+            if os.path.getsize(name) > model_files.MAX_HEADER_BYTES:
+                raise ValueError(f"{os.path.getsize(name):,} bytes, more than a driver file holds")
+            payload: Any = model_files.parse_json(Path(path).read_bytes(), what="the file")
+        except (OSError, ValueError) as error:
             raise UserError(f"{name}: not a rule_based driver file: {error}") from None
         if not isinstance(payload, dict) or payload.get("format") != FILE_FORMAT:
             raise UserError(f'{name}: not a rule_based driver file (no "format": "{FILE_FORMAT}")')

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from icarus_common import model_files
 from icarus_common.atomic import atomic_write
 
 FORMAT = "icarus-agent"
@@ -42,29 +43,32 @@ def write_agent_file(path: str | os.PathLike, header: dict[str, Any], arrays: di
 
 
 def read_agent_file(path: str | os.PathLike) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """``(header, arrays)`` of an Icarus save file; ``ValueError`` naming ``path`` if it is not one."""
+    """``(header, arrays)`` of an Icarus save file; ``ValueError`` naming ``path`` if it is not one.
+
+    Read through :mod:`icarus_common.model_files`: a directory, an empty file, random bytes, a
+    header nested too deep or an array whose declared shape exceeds its bytes is refused before
+    anything is allocated.
+    """
     name = os.fspath(path)
     if not os.path.exists(name):
         raise FileNotFoundError(f"{name}: no such Icarus save file")
     try:
-        loaded = np.load(name, allow_pickle=False)
-        if not isinstance(loaded, np.lib.npyio.NpzFile):
-            raise ValueError("a single array, not an archive")
-        with loaded as npz:
-            members = {key: npz[key] for key in npz.files}
+        model_files.check_regular_file(name)
+        members = model_files.read_npz(name)
     except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as error:
         detail = str(error)
-        if "allow_pickle" in detail:  # numpy's advice to allow pickle is wrong advice here
+        if "pickled Python objects" in detail:
             detail = "it holds pickled Python objects, which an Icarus save never does"
         raise ValueError(f"{name}: not a readable Icarus save file (truncated or corrupt?): {detail}") from None
     if HEADER not in members:
         raise ValueError(f"{name}: not an Icarus save file (no {HEADER!r} member)")
     try:
-        header = json.loads(members.pop(HEADER).tobytes().decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        header = model_files.parse_json(members.pop(HEADER).tobytes())
+    except ValueError as error:
         raise ValueError(f"{name}: corrupt Icarus save file header: {error}") from None
     if not isinstance(header, dict) or header.get("format") != FORMAT:
-        raise ValueError(f"{name}: not an Icarus save file (format {header.get('format')!r})")
+        found = header.get("format") if isinstance(header, dict) else None
+        raise ValueError(f"{name}: not an Icarus save file (format {found!r})")
     if header.get("version") not in READABLE_VERSIONS:
         raise ValueError(
             f"{name}: Icarus save file version {header.get('version')!r} cannot be read by this "
@@ -94,6 +98,17 @@ def check_arrays(arrays: dict[str, np.ndarray], *, n_states: int, n_actions: int
     """``ValueError`` for a member that no save of an ``n_states`` x ``n_actions`` agent holds:
     a non-number dtype, a non-finite float, a negative integer, a key or state out of range, a
     wrong number of dimensions, lengths that do not match, offsets that do not fit."""
+    _check_kinds(arrays)
+    _check_lengths(arrays)
+    _check_offsets(arrays)
+    if "model.pairs" in arrays and len(np.unique(arrays["model.pairs"])) != len(arrays["model.pairs"]):
+        raise ValueError("member 'model.pairs' lists a pair twice")
+    for key, array in arrays.items():
+        if key not in _NON_FINITE_ALLOWED:
+            _check_values(key, array, n_states=n_states, n_actions=n_actions)
+
+
+def _check_kinds(arrays: dict[str, np.ndarray]) -> None:
     for key, array in arrays.items():
         if array.dtype.kind not in "biuf":
             raise ValueError(f"member {key!r} has dtype {array.dtype}, not a number type")
@@ -102,10 +117,16 @@ def check_arrays(arrays: dict[str, np.ndarray], *, n_states: int, n_actions: int
         expected_ndim = 2 if key == "q" else 1
         if array.ndim != expected_ndim:
             raise ValueError(f"member {key!r} has {array.ndim} dimensions, expected {expected_ndim}")
+
+
+def _check_lengths(arrays: dict[str, np.ndarray]) -> None:
     for group in _SAME_LENGTH:
         lengths = {key: len(arrays[key]) for key in group if key in arrays}
         if len(set(lengths.values())) > 1:
             raise ValueError("members of different lengths: " + ", ".join(f"{k} {n}" for k, n in lengths.items()))
+
+
+def _check_offsets(arrays: dict[str, np.ndarray]) -> None:
     for key, target in _INDPTR.items():
         if key not in arrays:
             continue
@@ -116,18 +137,18 @@ def check_arrays(arrays: dict[str, np.ndarray], *, n_states: int, n_actions: int
     if "model.outcome_indptr" in arrays and "model.pairs" in arrays:
         if len(arrays["model.outcome_indptr"]) != len(arrays["model.pairs"]) + 1:
             raise ValueError("member 'model.outcome_indptr' does not have one entry per pair plus one")
-    if "model.pairs" in arrays and len(np.unique(arrays["model.pairs"])) != len(arrays["model.pairs"]):
-        raise ValueError("member 'model.pairs' lists a pair twice")
-    for key, array in arrays.items():
-        kind = array.dtype.kind
-        if kind == "f" and key not in _NON_FINITE_ALLOWED and not np.isfinite(array).all():
-            raise ValueError(f"member {key!r} holds values that are not finite numbers")
-        if kind in "iu" and array.size and key not in _NON_FINITE_ALLOWED:
-            low, high = int(array.min()), int(array.max())
-            limit = n_states * n_actions if key in _KEY_MEMBERS else n_states if key in _STATE_MEMBERS else None
-            if low < 0 or (limit is not None and high >= limit):
-                bound = f"0..{limit - 1}" if limit is not None else ">= 0"
-                raise ValueError(f"member {key!r} holds {low if low < 0 else high}, outside {bound}")
+
+
+def _check_values(key: str, array: np.ndarray, *, n_states: int, n_actions: int) -> None:
+    kind = array.dtype.kind
+    if kind == "f" and not np.isfinite(array).all():
+        raise ValueError(f"member {key!r} holds values that are not finite numbers")
+    if kind in "iu" and array.size:
+        low, high = int(array.min()), int(array.max())
+        limit = n_states * n_actions if key in _KEY_MEMBERS else n_states if key in _STATE_MEMBERS else None
+        if low < 0 or (limit is not None and high >= limit):
+            bound = f"0..{limit - 1}" if limit is not None else ">= 0"
+            raise ValueError(f"member {key!r} holds {low if low < 0 else high}, outside {bound}")
 
 
 @contextlib.contextmanager

@@ -16,12 +16,15 @@ import os
 import zipfile
 from typing import Any
 
+from icarus_common import model_files
 from icarus_common.atomic import atomic_write
 
 FORMAT = "icarus-subsumption-stack"
 VERSION = 1
 HEADER = "header.json"
 LAYER_PREFIX = "layers/"
+#: largest learner member read [bytes] (a Q-table of 10^7 states x 8 actions is 640 MB)
+MAX_LEARNER_BYTES = 2**31
 
 
 def write_stack_file(path: str | os.PathLike, header: dict[str, Any], learners: dict[str, bytes]) -> None:
@@ -43,35 +46,43 @@ def write_stack_file(path: str | os.PathLike, header: dict[str, Any], learners: 
 
 
 def read_stack_file(path: str | os.PathLike) -> tuple[dict[str, Any], dict[str, bytes]]:
-    """``(header, layer name -> learner bytes)``; ``ValueError`` naming ``path`` if it is not a stack file."""
+    """``(header, layer name -> learner bytes)``; ``ValueError`` naming ``path`` if it is not a stack file.
+
+    Read through :mod:`icarus_common.model_files`: a directory, an empty file, a header nested
+    too deep or a member declaring more bytes than a model holds is refused before it is read.
+    """
     name = os.fspath(path)
     if not os.path.exists(name):
         raise FileNotFoundError(f"{name}: no such subsumption stack file")
     try:
+        model_files.check_regular_file(name)
         with zipfile.ZipFile(name) as archive:
-            if HEADER not in archive.namelist():
-                raise ValueError(f"{name}: not a subsumption stack file (no {HEADER} member)")
-            header = json.loads(archive.read(HEADER).decode("utf-8"))
-            if not isinstance(header, dict) or header.get("format") != FORMAT:
-                found = header.get("format") if isinstance(header, dict) else None
-                raise ValueError(f"{name}: not a subsumption stack file (format {found!r})")
-            if header.get("version") != VERSION:
-                raise ValueError(
-                    f"{name}: subsumption stack file version {header.get('version')!r} cannot be read "
-                    f"by this version, which reads version {VERSION}"
-                )
-            members = header.get("members")
-            if not isinstance(members, dict):
-                raise ValueError(f"{name}: corrupt subsumption stack file header (no member list)")
-            learners = {layer: archive.read(member) for layer, member in members.items()}
-    except (
-        zipfile.BadZipFile,
-        zipfile.LargeZipFile,
-        OSError,
-        EOFError,
-        KeyError,
-        UnicodeDecodeError,
-        json.JSONDecodeError,
-    ) as error:
+            header = _read_header(name, archive)
+            members = header["members"]
+            learners = {
+                layer: model_files.read_member(archive, member, MAX_LEARNER_BYTES) for layer, member in members.items()
+            }
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, EOFError, KeyError, ValueError) as error:
+        message = str(error)
+        if message.startswith(f"{name}: "):
+            raise ValueError(message) from None
         raise ValueError(f"{name}: not a readable subsumption stack file (truncated or corrupt?): {error}") from None
     return header, learners
+
+
+def _read_header(name: str, archive: zipfile.ZipFile) -> dict[str, Any]:
+    if HEADER not in archive.namelist():
+        raise ValueError(f"{name}: not a subsumption stack file (no {HEADER} member)")
+    header = model_files.parse_json(model_files.read_member(archive, HEADER, model_files.MAX_HEADER_BYTES))
+    if not isinstance(header, dict) or header.get("format") != FORMAT:
+        found = header.get("format") if isinstance(header, dict) else None
+        raise ValueError(f"{name}: not a subsumption stack file (format {found!r})")
+    if header.get("version") != VERSION:
+        raise ValueError(
+            f"{name}: subsumption stack file version {header.get('version')!r} cannot be read "
+            f"by this version, which reads version {VERSION}"
+        )
+    members = header.get("members")
+    if not isinstance(members, dict) or not all(isinstance(m, str) for m in members.values()):
+        raise ValueError(f"{name}: corrupt subsumption stack file header (no member list)")
+    return header

@@ -364,7 +364,7 @@ def run_trial(trial, spec: TuneSpec, out: Path) -> float:
             if callbacks and callbacks[0].pruned:
                 trial.set_user_attr("scores", scores)
                 raise optuna.TrialPruned(f"pruned at seed {seed}, step {result.num_timesteps}")
-            agent = config.algorithm.load(result.model_path, env)
+            agent = config.algorithm.load(result.model_path, env, config.agent_config)
             laps = evaluate(agent, env, seeding.lap_seeds(seed, "tuning", spec.tune.final_episodes))
         finally:
             env.close()

@@ -351,7 +351,7 @@ def load_agent(config: ExperimentConfig, model_path: Path, env):
             "experiment file the one this model was trained with?"
         )
     try:
-        return algorithm.load(model_path, env)
+        return algorithm.load(model_path, env, config.agent_config)
     except (ValueError, OSError, KeyError, EOFError, zipfile.BadZipFile) as error:
         raise UserError(f"cannot load {model_path}: {error}") from None
     except (AssertionError, TypeError, IndexError, AttributeError) as error:  # SB3 on a foreign zip

@@ -34,7 +34,8 @@ class Algorithm:
     :param name: the value of ``agent.algorithm`` in an experiment file.
     :param config_model: pydantic model of the agent section (without ``algorithm``).
     :param build: ``(agent_config, env, seed) -> agent`` with the SB3 surface (:class:`icarus_common.protocols.Agent`).
-    :param load: ``(path, env) -> agent``, the inverse of ``agent.save(path)``.
+    :param load: ``(path, env, agent_config) -> agent``, the inverse of ``agent.save(path)`` (SB3 models need
+        the experiment's agent config: their pickled entries are built from it, never unpickled).
     :param file_suffix: suffix of saved models (``.zip`` for SB3, Icarus' own for Icarus).
     :param needs_timestep_budget: True for agents whose schedules are fractions of the step budget
         (SB3 DQN's exploration): a ``budget.laps`` experiment is refused for them.
@@ -47,7 +48,7 @@ class Algorithm:
     name: str
     config_model: type[BaseModel]
     build: Callable[[BaseModel, gym.Env, int], Any]
-    load: Callable[[Path, gym.Env | None], Any]
+    load: Callable[[Path, gym.Env | None, BaseModel | None], Any]
     file_suffix: str
     needs_timestep_budget: bool = False
     built_at_load: bool = True
@@ -60,14 +61,14 @@ REGISTRY: dict[str, Algorithm] = {
             "icarus",
             IcarusConfig,
             build=lambda config, env, seed: Icarus(env, **config.agent_kwargs(), seed=seed),
-            load=lambda path, env: Icarus.load(path, env=env),
+            load=lambda path, env, config: Icarus.load(path, env=env),
             file_suffix=".npz",
         ),
         Algorithm(
             "active_icarus",
             ActiveIcarusConfig,
             build=lambda config, env, seed: ActiveIcarus(env, **config.agent_kwargs(), seed=seed),
-            load=lambda path, env: ActiveIcarus.load(path, env=env),
+            load=lambda path, env, config: ActiveIcarus.load(path, env=env),
             file_suffix=".npz",
         ),
         Algorithm(
@@ -85,14 +86,14 @@ REGISTRY: dict[str, Algorithm] = {
             "rule_based",
             RuleBasedConfig,
             build=lambda config, env, seed: rule_based.RuleBasedDriver(env, config, seed),
-            load=lambda path, env: rule_based.RuleBasedDriver.load(path, env),
+            load=lambda path, env, config: rule_based.RuleBasedDriver.load(path, env),
             file_suffix=".json",
         ),
         Algorithm(
             "subsumption",
             StackConfig,
             build=lambda config, env, seed: SubsumptionStack(env, config, seed=seed),
-            load=lambda path, env: SubsumptionStack.load(path, env=env),
+            load=lambda path, env, config: SubsumptionStack.load(path, env=env),
             file_suffix=".zip",
         ),
     )

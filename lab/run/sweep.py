@@ -104,7 +104,7 @@ def run_job(job: Job) -> JobResult:
         seeds = seeding.lap_seeds(job.seed, "final_evaluation", job.final_episodes)
         env = config.make_env()
         try:
-            agent = config.algorithm.load(result.model_path, env)
+            agent = config.algorithm.load(result.model_path, env, config.agent_config)
             summaries = evaluate(agent, env, seeds, traffic=traffic)
             final, laps = aggregate(summaries), [s.to_dict() for s in summaries]
             if job.training_laps:

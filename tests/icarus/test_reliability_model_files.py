@@ -114,8 +114,9 @@ def test_a_foreign_zip_as_a_dqn_model_is_one_line(icarus_run, capsys, tmp_path):
     with zipfile.ZipFile(foreign, "w") as archive:
         archive.writestr("notes.txt", "not a model")
     assert main(["evaluate", str(foreign), "--config", str(ROOT / "configs" / "dqn_accel.yaml")]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith(f"icarus: error: cannot load {foreign}: not a valid dqn save (") and err.count("\n") == 1
+    assert capsys.readouterr().err == (
+        f"icarus: error: {foreign}: cannot load as a DQN model: not an SB3 model zip (no 'data' member)\n"
+    )
 
 
 def test_a_nan_q_table_through_the_cli_is_one_line(icarus_run, capsys, tmp_path):

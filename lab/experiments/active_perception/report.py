@@ -114,7 +114,7 @@ def report(folder: Path, laps: int, stack_budget: int = 0) -> dict[str, Any]:
             continue
         model = RunFolder(r.run_dir).model(algorithm.file_suffix)
         env = make_env(config["env"]["id"], config["env"].get("config") or {})
-        agent = algorithm.load(model, None)
+        agent = algorithm.load(model, None, None)
         row = {"method": r.group, "seed": r.seed, "states_visited": int(sum(agent.world_model.known))}
         row["table_states"] = agent.interface.n_states
         if hasattr(agent, "suppressed"):
