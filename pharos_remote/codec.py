@@ -109,41 +109,49 @@ def encode_value(value: Any, *, binary: bool | None = None) -> Any:
         return value
     if cls is np.ndarray:
         return _encode_array(value, binary)
-    if cls is dict:
-        if all(type(k) is str for k in value) and not (len(value) == 1 and next(iter(value))[:1] == "$"):
-            return {k: encode_value(v, binary=binary) for k, v in value.items()}
-        return {"$dict": [[encode_value(k, binary=binary), encode_value(v, binary=binary)] for k, v in value.items()]}
-    if cls is list:
+    if cls is dict or cls is list or cls is tuple:
+        return _encode_container(value, binary)
+    return _encode_other(value, binary)
+
+
+def _encode_container(value: dict | list | tuple, binary: bool | None) -> Any:
+    if type(value) is list:
         return [encode_value(v, binary=binary) for v in value]
-    if cls is tuple:
+    if type(value) is tuple:
         return {"$tuple": [encode_value(v, binary=binary) for v in value]}
+    if all(type(k) is str for k in value) and not (len(value) == 1 and next(iter(value))[:1] == "$"):
+        return {k: encode_value(v, binary=binary) for k, v in value.items()}
+    return {"$dict": [[encode_value(k, binary=binary), encode_value(v, binary=binary)] for k, v in value.items()]}
+
+
+def _encode_scalar(value: np.generic) -> dict:
+    dtype = value.dtype
+    if dtype.kind not in _ALLOWED_KINDS:
+        raise CodecError(f"cannot send a numpy scalar of dtype {dtype}")
+    item = value.item()
+    if dtype.kind == "f" and not math.isfinite(item):
+        item = _float_token(item)
+    return {"$np": [dtype.name, item]}
+
+
+#: subclasses of the JSON types (IntEnum, OrderedDict, namedtuple; np.float64 is a float), in
+#: the order they are tried (bool before int: a bool is an int), each -> the base type it is sent as
+_JSON_BASES = (bool, int, float, str, dict, tuple, list)
+
+
+def _encode_other(value: Any, binary: bool | None) -> Any:
+    """Everything :func:`encode_value`'s fast path does not cover: numpy scalars and array
+    subclasses, bytes, subclasses of the JSON types, and (as their repr) anything else."""
     if isinstance(value, np.generic):
-        dtype = value.dtype
-        if dtype.kind not in _ALLOWED_KINDS:
-            raise CodecError(f"cannot send a numpy scalar of dtype {dtype}")
-        item = value.item()
-        if dtype.kind == "f" and not math.isfinite(item):
-            item = _float_token(item)
-        return {"$np": [dtype.name, item]}
+        return _encode_scalar(value)
     if isinstance(value, np.ndarray):
         return _encode_array(np.asarray(value), binary)
     if isinstance(value, (bytes, bytearray)):
         return {"$bytes": base64.b64encode(bytes(value)).decode("ascii")}
-    # subclasses of the JSON types (IntEnum, OrderedDict, namedtuple, np.float64 is a float)
-    if isinstance(value, bool):
-        return bool(value)
-    if isinstance(value, int):
-        return int(value)
-    if isinstance(value, float):
-        return encode_value(float(value))
-    if isinstance(value, str):
-        return str(value)
-    if isinstance(value, dict):
-        return encode_value(dict(value), binary=binary)
-    if isinstance(value, tuple):
-        return encode_value(tuple(value), binary=binary)
-    if isinstance(value, list):
-        return encode_value(list(value), binary=binary)
+    for base in _JSON_BASES:
+        if isinstance(value, base):
+            return encode_value(base(value), binary=binary)
+    cls = type(value)
     if cls not in _warned_types:
         _warned_types.add(cls)
         logger.warning("sending a %s value as its repr string (not JSON-able)", cls.__name__)
@@ -224,6 +232,45 @@ def _hashable(key: Any) -> Any:
     return key
 
 
+def _decode_f(payload: Any) -> float:
+    if payload not in _NONFINITE:
+        raise CodecError(f"$f must be 'nan', 'inf' or '-inf', got {payload!r}")
+    return _NONFINITE[payload]
+
+
+def _decode_tuple(payload: Any) -> tuple:
+    if not isinstance(payload, list):
+        raise CodecError("$tuple must be a list")
+    return tuple(payload)
+
+
+def _decode_dict(payload: Any) -> dict:
+    if not isinstance(payload, list) or not all(isinstance(p, list) and len(p) == 2 for p in payload):
+        raise CodecError("$dict must be a list of [key, value] pairs")
+    return {_hashable(k): v for k, v in payload}
+
+
+def _decode_bytes(payload: Any) -> bytes:
+    if not isinstance(payload, str):
+        raise CodecError("$bytes must be a base64 string")
+    try:
+        return base64.b64decode(payload, validate=True)
+    except ValueError:
+        raise CodecError("$bytes: invalid base64") from None
+
+
+#: tag -> decoder of its payload
+_DECODERS = {
+    "$nd": _decode_nd,
+    "$f": _decode_f,
+    "$np": _decode_np,
+    "$tuple": _decode_tuple,
+    "$dict": _decode_dict,
+    "$b64": _decode_b64,
+    "$bytes": _decode_bytes,
+}
+
+
 def _object_hook(obj: dict) -> Any:
     """json's object hook: turns tagged objects back into values (inner objects come first)."""
     if len(obj) != 1:
@@ -231,32 +278,10 @@ def _object_hook(obj: dict) -> Any:
     ((tag, payload),) = obj.items()
     if tag[:1] != "$":
         return obj
-    if tag == "$nd":
-        return _decode_nd(payload)
-    if tag == "$f":
-        if payload not in _NONFINITE:
-            raise CodecError(f"$f must be 'nan', 'inf' or '-inf', got {payload!r}")
-        return _NONFINITE[payload]
-    if tag == "$np":
-        return _decode_np(payload)
-    if tag == "$tuple":
-        if not isinstance(payload, list):
-            raise CodecError("$tuple must be a list")
-        return tuple(payload)
-    if tag == "$dict":
-        if not isinstance(payload, list) or not all(isinstance(p, list) and len(p) == 2 for p in payload):
-            raise CodecError("$dict must be a list of [key, value] pairs")
-        return {_hashable(k): v for k, v in payload}
-    if tag == "$b64":
-        return _decode_b64(payload)
-    if tag == "$bytes":
-        if not isinstance(payload, str):
-            raise CodecError("$bytes must be a base64 string")
-        try:
-            return base64.b64decode(payload, validate=True)
-        except ValueError:
-            raise CodecError("$bytes: invalid base64") from None
-    raise CodecError(f"unknown tag {tag!r}")
+    decoder = _DECODERS.get(tag)
+    if decoder is None:
+        raise CodecError(f"unknown tag {tag!r}")
+    return decoder(payload)
 
 
 def _reject_constant(name: str):

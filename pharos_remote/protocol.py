@@ -104,14 +104,19 @@ class FrameReader:
         self.frame_timeout = frame_timeout
         self._buf = bytearray()
         self._deadline: float | None = None
+        self._fixed_deadline = False
 
     def pending(self) -> bool:
         """True if bytes of a next frame are already buffered."""
         return bool(self._buf)
 
     def _fill(self, needed: int) -> None:
-        if self._deadline is not None and time.monotonic() > self._deadline:
-            raise FrameTimeout(f"frame not completed within {self.frame_timeout:g} s")
+        if self._deadline is not None:
+            left = self._deadline - time.monotonic()
+            if left <= 0:
+                raise FrameTimeout(f"frame not completed within {self.frame_timeout:g} s")
+            if self._fixed_deadline:
+                self.sock.settimeout(left)
         chunk = self.sock.recv(min(max(needed, _RECV_CHUNK), _RECV_MAX))
         if not chunk:
             raise ConnectionClosed(partial=bool(self._buf))
@@ -119,11 +124,16 @@ class FrameReader:
             self._deadline = time.monotonic() + self.frame_timeout
         self._buf += chunk
 
-    def read_payload(self) -> bytes:
-        """The next frame's payload (bytes); raises ConnectionClosed, FrameTooLarge, TimeoutError."""
+    def read_payload(self, deadline: float | None = None) -> bytes:
+        """The next frame's payload (bytes); raises ConnectionClosed, FrameTooLarge, TimeoutError.
+
+        ``deadline`` (a ``time.monotonic()`` value) bounds the whole frame, from now, whether or
+        not it has started (the server's handshake); the socket's timeout is then set to what is left.
+        """
         buf = self._buf
-        self._deadline = None
-        if buf and self.frame_timeout is not None:
+        self._deadline = deadline
+        self._fixed_deadline = deadline is not None
+        if deadline is None and buf and self.frame_timeout is not None:
             self._deadline = time.monotonic() + self.frame_timeout
         while len(buf) < 4:
             self._fill(4 - len(buf))
@@ -135,12 +145,13 @@ class FrameReader:
             self._fill(end - len(buf))
         payload = bytes(buf[4:end])
         del buf[:end]
-        self._deadline = None
+        self._deadline, self._fixed_deadline = None, False
         return payload
 
-    def read_message(self) -> Any:
-        """The next frame decoded (raises :class:`codec.CodecError` for bad JSON)."""
-        return codec.loads(self.read_payload())
+    def read_message(self, deadline: float | None = None) -> Any:
+        """The next frame decoded (raises :class:`codec.CodecError` for bad JSON); ``deadline`` as in
+        :meth:`read_payload`."""
+        return codec.loads(self.read_payload(deadline))
 
 
 def parse_address(address: Any) -> tuple[str, int]:

@@ -43,7 +43,7 @@ __all__ = ["EnvServer", "serve"]
 
 logger = logging.getLogger(__name__)
 
-#: serialises make/render/close across connections: renderers (pygame) are not thread-safe
+#: serialises render/close across connections: renderers (pygame) are not thread-safe
 _ENV_LOCK = threading.RLock()
 
 _REQUEST_TYPES = ("close", "ping", "render", "reset", "step")
@@ -56,6 +56,22 @@ class _Fatal(Exception):
         super().__init__(message)
         self.code = code
         self.message = message
+
+
+class _Abandoned(BaseException):
+    """Raised inside a connection's thread once the server has abandoned its request (a
+    BaseException, so that an env's ``except Exception`` does not swallow it)."""
+
+
+def _stop_thread(thread: threading.Thread) -> bool:
+    """Ask ``thread`` to stop: :class:`_Abandoned` is raised in it at its next Python instruction
+    (a C call, e.g. a long ``time.sleep``, finishes first). True if the request was delivered."""
+    import ctypes
+
+    if thread.ident is None or not thread.is_alive():
+        return False
+    delivered = ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread.ident), ctypes.py_object(_Abandoned))
+    return delivered == 1
 
 
 def _short(text: str, limit: int = 200) -> str:
@@ -77,8 +93,9 @@ def make_env(env_id: str, config: Mapping[str, Any] | None, render_mode: str | N
         kwargs["config"] = dict(config)
     if render_mode is not None:
         kwargs["render_mode"] = render_mode
-    with _ENV_LOCK:
-        return gym.make(env_id, **kwargs)
+    # not under _ENV_LOCK: a slow make (a large street) must not hold up other clients; renderers
+    # are created by the first render(), which is serialised
+    return gym.make(env_id, **kwargs)
 
 
 def _close_env(env: gym.Env | None) -> None:
@@ -116,6 +133,52 @@ def describe_env(env: gym.Env) -> dict[str, Any]:
     }
 
 
+def _check_protocol(hello: Any) -> None:
+    """``_Fatal`` unless ``hello`` is a hello of this protocol and version."""
+    if not isinstance(hello, dict) or hello.get("type") != "hello":
+        got = hello.get("type") if isinstance(hello, dict) else type(hello).__name__
+        raise _Fatal("not_ready", f"expected a 'hello' message first, got {got!r}")
+    protocol = hello.get("protocol")
+    if not isinstance(protocol, str) or protocol != PROTOCOL_NAME:
+        raise _Fatal("bad_message", f"hello: protocol must be {PROTOCOL_NAME!r}, got {_short(repr(protocol))}")
+    version = hello.get("version")
+    if type(version) is not int or version != PROTOCOL_VERSION:
+        raise _Fatal(
+            "version_mismatch",
+            f"client speaks protocol version {_short(repr(version))}, server speaks version {PROTOCOL_VERSION}",
+        )
+
+
+def _check_token(hello: dict, expected_digest: bytes) -> None:
+    token = hello.get("token")
+    if not isinstance(token, str) or not token:
+        raise _Fatal("auth_failed", "authentication failed: this server requires a token")
+    try:
+        digest = _digest(token)
+    except UnicodeEncodeError:  # a lone surrogate: no UTF-8 text can equal the token
+        raise _Fatal("auth_failed", "authentication failed: wrong token") from None
+    if not hmac.compare_digest(digest, expected_digest):
+        raise _Fatal("auth_failed", "authentication failed: wrong token")
+
+
+def _env_request(hello: dict, server: EnvServer) -> tuple[dict | None, str | None]:
+    """``(client config, render mode)`` of ``hello``, checked against what ``server`` serves."""
+    env_id = hello.get("env_id")
+    if env_id is not None and not isinstance(env_id, str):
+        raise _Fatal("bad_message", f"hello: env_id must be a string or null, got {type(env_id).__name__}")
+    if env_id is not None and env_id != server.env_id:
+        raise _Fatal("env_id_mismatch", f"this server serves {server.env_id!r}, not {_short(repr(env_id))}")
+    config = hello.get("config")
+    if config is not None and not isinstance(config, dict):
+        raise _Fatal("bad_message", f"hello: config must be an object or null, got {type(config).__name__}")
+    if config and not server.allow_client_config:
+        raise _Fatal("config_refused", "this server does not accept a client config (it runs a fixed config)")
+    render_mode = hello.get("render_mode")
+    if render_mode is not None and not (isinstance(render_mode, str) and render_mode == "rgb_array"):
+        raise _Fatal("bad_render_mode", f"render_mode must be null or 'rgb_array', got {_short(repr(render_mode))}")
+    return config, render_mode
+
+
 class _Connection:
     """One client: its socket, its environment, its thread."""
 
@@ -136,6 +199,7 @@ class _Connection:
         self.episode_steps = 0
         self.closed_by_client = False
         self.ended = False
+        self.accepted_at = time.monotonic()
         self.thread = threading.Thread(target=self.run, name=f"remote-env-{number}", daemon=True)
 
     # -- sending
@@ -180,6 +244,14 @@ class _Connection:
     def run(self) -> None:
         started = time.monotonic()
         try:
+            self._serve()
+        except _Abandoned:
+            logger.info("%s: the abandoned %s stopped", self.name, self.busy_what or "handshake")
+        finally:
+            self._finish(started)
+
+    def _serve(self) -> None:
+        try:
             self._handshake()
             while not self.closed_by_client:
                 try:
@@ -209,8 +281,6 @@ class _Connection:
         except Exception:
             logger.exception("%s: internal error", self.name)
             self.send_error("internal_error", "internal server error (see the server log)", fatal=True)
-        finally:
-            self._finish(started)
 
     def _finish(self, started: float) -> None:
         if self.in_episode and not self.closed_by_client and not self.server.stopping and not self.timed_out:
@@ -222,52 +292,20 @@ class _Connection:
         logger.info("%s: connection closed after %.1f s", self.name, time.monotonic() - started)
 
     def _handshake(self) -> None:
+        """The hello, within ``handshake_timeout`` of the accept; then a slot (refused when all are
+        taken), the env (under the request timeout) and the welcome."""
         server = self.server
-        try:
-            hello = self.reader.read_message()
-        except codec.CodecError as error:
-            raise _Fatal("bad_message", f"malformed message: {error}") from None
-        if not isinstance(hello, dict) or hello.get("type") != "hello":
-            got = hello.get("type") if isinstance(hello, dict) else type(hello).__name__
-            raise _Fatal("not_ready", f"expected a 'hello' message first, got {got!r}")
-        protocol = hello.get("protocol")
-        if not isinstance(protocol, str) or protocol != PROTOCOL_NAME:
-            raise _Fatal("bad_message", f"hello: protocol must be {PROTOCOL_NAME!r}, got {_short(repr(protocol))}")
-        version = hello.get("version")
-        if type(version) is not int or version != PROTOCOL_VERSION:
-            raise _Fatal(
-                "version_mismatch",
-                f"client speaks protocol version {_short(repr(version))}, server speaks version {PROTOCOL_VERSION}",
-            )
+        hello = self._read_hello(self.accepted_at + server.handshake_timeout)
+        _check_protocol(hello)
         if server._token_digest is not None:
-            token = hello.get("token")
-            if not isinstance(token, str) or not token:
-                raise _Fatal("auth_failed", "authentication failed: this server requires a token")
-            try:
-                digest = _digest(token)
-            except UnicodeEncodeError:  # a lone surrogate: no UTF-8 text can equal the token
-                raise _Fatal("auth_failed", "authentication failed: wrong token") from None
-            if not hmac.compare_digest(digest, server._token_digest):
-                raise _Fatal("auth_failed", "authentication failed: wrong token")
-        env_id = hello.get("env_id")
-        if env_id is not None and not isinstance(env_id, str):
-            raise _Fatal("bad_message", f"hello: env_id must be a string or null, got {type(env_id).__name__}")
-        if env_id is not None and env_id != server.env_id:
-            raise _Fatal("env_id_mismatch", f"this server serves {server.env_id!r}, not {_short(repr(env_id))}")
-        config = hello.get("config")
-        if config is not None and not isinstance(config, dict):
-            raise _Fatal("bad_message", f"hello: config must be an object or null, got {type(config).__name__}")
-        if config and not server.allow_client_config:
-            raise _Fatal("config_refused", "this server does not accept a client config (it runs a fixed config)")
-        render_mode = hello.get("render_mode")
-        if render_mode is not None and not (isinstance(render_mode, str) and render_mode == "rgb_array"):
-            raise _Fatal("bad_render_mode", f"render_mode must be null or 'rgb_array', got {_short(repr(render_mode))}")
-        merged = dict(server.config)
-        if config:
-            merged.update(config)
+            _check_token(hello, server._token_digest)
+        config, render_mode = _env_request(hello, server)
+        server._authenticate(self)
+        self.sock.settimeout(server.idle_timeout)
+        merged = {**server.config, **(config or {})}
+        logger.info("%s: making %s", self.name, server.env_id)
         try:
-            self.env = make_env(server.env_id, merged, render_mode)
-            described = describe_env(self.env)
+            described = self._env_call("make", lambda: self._make(merged, render_mode))
         except Exception as error:
             logger.warning("%s: cannot make %s", self.name, server.env_id, exc_info=True)
             raise _Fatal("make_failed", f"cannot make {server.env_id!r}: {type(error).__name__}: {error}") from None
@@ -284,6 +322,22 @@ class _Connection:
         }
         self.send(welcome)
         logger.info("%s: serving %s%s", self.name, server.env_id, " with a client config" if config else "")
+
+    def _read_hello(self, deadline: float) -> Any:
+        try:
+            return self.reader.read_message(deadline)
+        except codec.CodecError as error:
+            raise _Fatal("bad_message", f"malformed message: {error}") from None
+        except TimeoutError:
+            raise _Fatal(
+                "timeout",
+                f"no hello within the server's handshake timeout of {self.server.handshake_timeout:g} s; "
+                "closing the connection",
+            ) from None
+
+    def _make(self, config: dict[str, Any], render_mode: str | None) -> dict[str, Any]:
+        self.env = make_env(self.server.env_id, config, render_mode)
+        return describe_env(self.env)
 
     def _dispatch(self, message: Any) -> None:
         if not isinstance(message, dict) or not isinstance(message.get("type"), str):
@@ -333,9 +387,10 @@ class _Connection:
     def _env_call(self, what: str, function: Callable[[], Any]) -> Any:
         """``function()``, marked busy so that the server's watchdog can time it out.
 
-        Python cannot stop a thread: a call that overruns ``request_timeout`` is abandoned by the
-        watchdog (:meth:`EnvServer._watch`), which tells the client, closes the connection and
-        frees its slot; this thread, a daemon, finishes whenever the call returns (or never).
+        A call that overruns ``request_timeout`` is abandoned by the watchdog
+        (:meth:`EnvServer._watch`), which tells the client, closes the connection, frees its slot
+        and stops this thread (:func:`_stop_thread`: at the call's next Python instruction; a
+        thread stuck in one C call, a daemon, finishes when that call returns).
         """
         self.busy_what = what
         self.busy_since = time.monotonic()
@@ -350,6 +405,7 @@ class _Connection:
         timeout = self.server.request_timeout
         logger.warning("%s: %s still running after %g s; abandoning it and its env", self.name, self.busy_what, timeout)
         self.abort("timeout", f"{self.busy_what} did not return within the server's request timeout of {timeout:g} s")
+        _stop_thread(self.thread)
 
     def _env_failed(self, what: str, error: Exception) -> None:
         self.needs_reset = True
@@ -462,6 +518,8 @@ class EnvServer:
         request_timeout: float = 60.0,
         max_request_bytes: int = MAX_REQUEST_BYTES,
         allow_client_config: bool = True,
+        handshake_timeout: float = 10.0,
+        max_handshakes: int = 8,
     ) -> None:
         if max_connections < 1:
             raise ValueError(f"max_connections must be at least 1, got {max_connections}")
@@ -473,6 +531,10 @@ class EnvServer:
             raise ValueError(f"max_request_bytes must be in 1..{MAX_REPLY_BYTES}, got {max_request_bytes}")
         if token is not None and not token:
             raise ValueError("token must be a non-empty string or None")
+        if not 0 < handshake_timeout < float("inf"):
+            raise ValueError(f"handshake_timeout must be positive and finite, got {handshake_timeout}")
+        if max_handshakes < 1:
+            raise ValueError(f"max_handshakes must be at least 1, got {max_handshakes}")
         self.env_id = env_id
         self.config: dict[str, Any] = dict(config or {})
         self.host = host
@@ -484,7 +546,14 @@ class EnvServer:
         self.allow_client_config = allow_client_config
         self._token_digest = _digest(token) if token else None
         self._listener: socket.socket | None = None
+        self.handshake_timeout = float(handshake_timeout)
+        self.max_handshakes = max_handshakes
+        #: authenticated connections (they hold the ``max_connections`` slots)
         self._connections: set[_Connection] = set()
+        #: connections still in the handshake, oldest first (a separate pool of ``max_handshakes``)
+        self._handshaking: dict[_Connection, None] = {}
+        #: connections whose request was abandoned, while their thread runs
+        self._abandoned: set[_Connection] = set()
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._done = threading.Event()
@@ -556,6 +625,8 @@ class EnvServer:
             self._cleanup()
 
     def _accept(self) -> None:
+        """Accept a connection into the handshake pool; when the pool is full, its oldest
+        connection is dropped, so that sockets that never authenticate cannot lock clients out."""
         try:
             sock, peer = self._listener.accept()
         except (BlockingIOError, InterruptedError):
@@ -566,34 +637,30 @@ class EnvServer:
             return
         sock.setblocking(True)
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        sock.settimeout(self.idle_timeout)
-        peer_text = format_address(peer[0], peer[1])
+        sock.settimeout(self.handshake_timeout)
+        connection = _Connection(self, sock, format_address(peer[0], peer[1]), next(self._counter))
         with self._lock:
-            busy = len(self._connections) >= self.max_connections
-            if not busy:
-                connection = _Connection(self, sock, peer_text, next(self._counter))
-                self._connections.add(connection)
-        if busy:
-            logger.warning("refusing %s: %d connections already open (the limit)", peer_text, self.max_connections)
-            try:
-                sock.settimeout(1.0)
-                sock.sendall(
-                    encode_frame(
-                        {
-                            "type": "error",
-                            "code": "server_busy",
-                            "message": f"server busy: {self.max_connections} connections already open (the limit)",
-                            "fatal": True,
-                        }
-                    )
-                )
-                sock.shutdown(socket.SHUT_RDWR)
-            except OSError:
-                pass
-            sock.close()
-            return
+            oldest = next(iter(self._handshaking)) if len(self._handshaking) >= self.max_handshakes else None
+            if oldest is not None:
+                del self._handshaking[oldest]
+            self._handshaking[connection] = None
+        if oldest is not None:
+            logger.warning("%s: dropped: %d connections in the handshake (the limit)", oldest.name, self.max_handshakes)
+            oldest.abort("server_busy", f"server busy: {self.max_handshakes} connections in the handshake (the limit)")
         logger.info("%s: connected", connection.name)
         connection.thread.start()
+
+    def _authenticate(self, connection: _Connection) -> None:
+        """Move ``connection`` from the handshake pool to a slot (``_Fatal`` when every slot is taken)."""
+        with self._lock:
+            self._handshaking.pop(connection, None)
+            busy = len(self._connections) >= self.max_connections
+            if not busy:
+                self._connections.add(connection)
+        if busy:
+            limit = self.max_connections
+            logger.warning("refusing %s: %d connections already open (the limit)", connection.peer, limit)
+            raise _Fatal("server_busy", f"server busy: {self.max_connections} connections already open (the limit)")
 
     def _watch(self) -> None:
         """Time out env calls running longer than ``request_timeout``: the client gets a fatal
@@ -607,12 +674,21 @@ class EnvServer:
             ]
             for connection in overdue:
                 self._connections.discard(connection)
+                self._abandoned.add(connection)
         for connection in overdue:
             connection.time_out()
 
     def _release(self, connection: _Connection) -> None:
         with self._lock:
             self._connections.discard(connection)
+            self._handshaking.pop(connection, None)
+            self._abandoned.discard(connection)
+
+    def running_threads(self) -> list[threading.Thread]:
+        """The connection threads still alive (abandoned ones included)."""
+        with self._lock:
+            connections = [*self._connections, *self._handshaking, *self._abandoned]
+        return [c.thread for c in connections if c.thread.is_alive()]
 
     def request_shutdown(self) -> None:
         """Ask :meth:`serve_forever` to stop (safe to call from a signal handler)."""
@@ -623,17 +699,23 @@ class EnvServer:
             pass
 
     def _cleanup(self, join_timeout: float = 5.0) -> None:
+        """Close the listener, tell every client, stop every connection thread (abandoned ones too)
+        and wait up to ``join_timeout`` s for them."""
         self.stopping = True
         if self._listener is not None:
             self._listener.close()
         with self._lock:
-            connections = list(self._connections)
+            connections = [*self._connections, *self._handshaking]
+            abandoned = list(self._abandoned)
         if connections:
             logger.info("shutting down: closing %d connection(s)", len(connections))
         for connection in connections:
             connection.abort("shutdown", "server shutting down")
+        for connection in (*connections, *abandoned):
+            if connection.busy_since is not None:
+                _stop_thread(connection.thread)
         deadline = time.monotonic() + join_timeout
-        for connection in connections:
+        for connection in (*connections, *abandoned):
             connection.thread.join(max(0.0, deadline - time.monotonic()))
             if connection.thread.is_alive():
                 logger.warning("%s: thread still busy at shutdown (abandoned)", connection.name)

@@ -7,6 +7,7 @@ import json
 import logging
 import os
 import sys
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -71,6 +72,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         default=60.0,
         metavar="S",
         help="close a connection whose reset, step or render runs longer than S seconds (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--handshake-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="close a connection whose hello (token included) is not complete S seconds after it connects "
+        "(default: %(default)s)",
+    )
+    parser.add_argument(
+        "--max-handshakes",
+        type=int,
+        default=8,
+        metavar="N",
+        help="connections still in the handshake, apart from the --max-connections slots; when full, the oldest "
+        "is dropped (default: %(default)s)",
     )
     parser.add_argument(
         "--fixed-config",
@@ -158,6 +175,10 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--idle-timeout: must be positive and finite, got {args.idle_timeout}")
     if not 0 < args.request_timeout < float("inf"):
         raise UserError(f"--request-timeout: must be positive and finite, got {args.request_timeout}")
+    if not 0 < args.handshake_timeout < float("inf"):
+        raise UserError(f"--handshake-timeout: must be positive and finite, got {args.handshake_timeout}")
+    if args.max_handshakes < 1:
+        raise UserError(f"--max-handshakes: must be at least 1, got {args.max_handshakes}")
     env_config = _parse_env_config(args.env_config)
     token = _read_token(args.token_file)
     env_id, config = resolve_target(args.target, env_config)
@@ -182,6 +203,8 @@ def run(args: argparse.Namespace) -> int:
         idle_timeout=args.idle_timeout,
         request_timeout=args.request_timeout,
         allow_client_config=not args.fixed_config,
+        handshake_timeout=args.handshake_timeout,
+        max_handshakes=args.max_handshakes,
     )
 
     def ready(address: tuple[str, int]) -> None:
@@ -199,4 +222,17 @@ def run(args: argparse.Namespace) -> int:
     except Exception as error:
         raise UserError(f"cannot serve {env_id!r}: {type(error).__name__}: {error}") from None
     serve(server, ready=ready)
+    if server.running_threads():
+        _exit_now(0)
     return 0
+
+
+def _exit_now(code: int) -> None:
+    """Exit without finalising the interpreter: a connection thread stuck in a C call would be
+    killed mid-call by the finalisation (``pthread_exit``), which aborts the process ("FATAL:
+    exception not rethrown", exit -6) when the call's stack has C++ frames. The log is flushed first."""
+    logging.getLogger(__name__).info("exiting with %d connection thread(s) still busy", threading.active_count() - 1)
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)

@@ -34,7 +34,9 @@ class ToyEnv(gym.Env):
     """Dict observations of every supported space, a Tuple action, an info full of awkward values.
 
     ``config`` keys: ``horizon`` (steps before truncation), ``noise``, ``step_sleep_s`` (a step
-    that takes that long: the server's request timeout). ``reset(options=
+    that takes that long, in one C call: the server's request timeout), ``step_spin_s`` (a step
+    that computes in Python for that long: work the server must stop), ``make_sleep_s`` (a
+    constructor that takes that long, in short sleeps). ``reset(options=
     {"explode": True})`` makes the next step raise RuntimeError("toy env exploded").
     """
 
@@ -42,11 +44,12 @@ class ToyEnv(gym.Env):
     percept_names = ("x", "y")
 
     def __init__(self, config=None, render_mode=None):
-        self.config = {"horizon": 12, "noise": 0.25, "step_sleep_s": 0.0}
+        self.config = {"horizon": 12, "noise": 0.25, "step_sleep_s": 0.0, "step_spin_s": 0.0, "make_sleep_s": 0.0}
         for key, value in (config or {}).items():
             if key not in self.config:
                 raise ValueError(f"unknown config key {key!r}")
             self.config[key] = value
+        _sliced_sleep(self.config["make_sleep_s"])
         self.render_mode = render_mode
         self.observation_space = spaces.Dict(
             {
@@ -97,6 +100,7 @@ class ToyEnv(gym.Env):
             raise RuntimeError("toy env exploded")
         if self.config["step_sleep_s"]:
             time.sleep(self.config["step_sleep_s"])
+        _spin(self.config["step_spin_s"])
         choice, push = action
         noise = self.np_random.normal(size=2) * self.config["noise"]
         self._pos = (self._pos + np.asarray(push, dtype=np.float32) * (choice - 1) + noise).astype(np.float32)
@@ -113,6 +117,21 @@ class ToyEnv(gym.Env):
         frame[..., 0] = self._t * 10 % 256
         frame[:, : int(np.clip(self._pos[0] * 4 + 16, 0, 32)), 1] = 255
         return frame
+
+
+def _sliced_sleep(seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        time.sleep(0.01)
+
+
+def _spin(seconds: float) -> None:
+    """Compute in Python (a CPU-bound step) for ``seconds``."""
+    end = time.monotonic() + seconds
+    total = 0
+    while time.monotonic() < end:
+        for i in range(1000):
+            total += i * i
 
 
 if "Toy-v0" not in gym.registry:
