@@ -554,6 +554,8 @@ class EnvServer:
         self._handshaking: dict[_Connection, None] = {}
         #: connections whose request was abandoned, while their thread runs
         self._abandoned: set[_Connection] = set()
+        #: every connection thread started and maybe still alive
+        self._threads: set[threading.Thread] = set()
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._done = threading.Event()
@@ -648,6 +650,9 @@ class EnvServer:
             logger.warning("%s: dropped: %d connections in the handshake (the limit)", oldest.name, self.max_handshakes)
             oldest.abort("server_busy", f"server busy: {self.max_handshakes} connections in the handshake (the limit)")
         logger.info("%s: connected", connection.name)
+        with self._lock:
+            self._threads = {thread for thread in self._threads if thread.is_alive()}
+            self._threads.add(connection.thread)
         connection.thread.start()
 
     def _authenticate(self, connection: _Connection) -> None:
@@ -685,10 +690,10 @@ class EnvServer:
             self._abandoned.discard(connection)
 
     def running_threads(self) -> list[threading.Thread]:
-        """The connection threads still alive (abandoned ones included)."""
+        """The connection threads still alive (abandoned ones and ones finishing included)."""
         with self._lock:
-            connections = [*self._connections, *self._handshaking, *self._abandoned]
-        return [c.thread for c in connections if c.thread.is_alive()]
+            self._threads = {thread for thread in self._threads if thread.is_alive()}
+            return list(self._threads)
 
     def request_shutdown(self) -> None:
         """Ask :meth:`serve_forever` to stop (safe to call from a signal handler)."""

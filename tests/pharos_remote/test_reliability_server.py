@@ -11,6 +11,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+import envs  # noqa: F401 - registers pharos-accel-v0 for the local twin
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from test_remote_support import TOY_ID, RawClient, ServerProcess
 
