@@ -156,3 +156,38 @@ def test_without_env_or_config_the_zip_descriptions_rebuild_the_same_model(saved
     assert alone.predict(observations, deterministic=True)[0].tolist() == (
         module.load(path, env, config.agent_config).predict(observations, deterministic=True)[0].tolist()
     )
+
+
+def test_train_resume_from_a_crafted_checkpoint_never_runs_it(tmp_path, capsys):
+    """``train --resume`` loads the newest checkpoint: a crafted one is refused before SB3 sees it."""
+    import yaml
+
+    experiment = tmp_path / "dqn.yaml"
+    experiment.write_text(yaml.safe_dump({
+        "name": "dqn_t", "env": {"id": "pharos-accel-v0"},
+        "agent": {"algorithm": "dqn", "learning_starts": 50, "buffer_size": 500, "policy_kwargs": {"net_arch": [8]}},
+        "budget": {"timesteps": 200}, "seed": 5, "evaluation": {"interval": 0, "episodes": 1},
+        "output": {"checkpoint_interval": 100, "plot": False},
+    }))  # fmt: skip
+    run = tmp_path / "run"
+    assert main(["train", str(experiment), "--out", str(run), "--no-progress"]) == 0
+    (run / "checkpoints" / "model_200_steps.zip").unlink()
+    (run / "model.zip").unlink()
+    checkpoint = run / "checkpoints" / "model_100_steps.zip"
+    marker = tmp_path / "PWNED"
+
+    def craft(data: dict) -> None:
+        for key in sb3_zip.SERIALIZED_DQN:
+            data[key][":serialized:"] = _payload(marker)
+        data["gamma"] = {":type:": "<class 'float'>", ":serialized:": _payload(marker)}
+
+    crafted = tmp_path / "crafted.zip"
+    _rewrite_data(checkpoint, crafted, craft)
+    crafted.replace(checkpoint)
+    capsys.readouterr()
+    assert main(["train", "--resume", str(run), "--no-progress"]) == 2
+    assert not marker.exists()
+    assert capsys.readouterr().err == (
+        f"icarus: error: {checkpoint}: cannot load as a DQN model: entry 'gamma' holds a pickled Python object that "
+        "no DQN model of this code saves; pickles can run code, so the file is not loaded (docs/security.md)\n"
+    )
