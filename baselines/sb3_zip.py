@@ -205,6 +205,7 @@ def load(cls: type, path: Path, env: Any, entries: Callable[[dict[str, Any], Any
     algorithm = cls.__name__
     try:
         data = read_data(path)
+        _check_keys(data, cls)
         space_env = env if env is not None else _SpacesOnly(*spaces_from_data(data))
         expected = entries(data, space_env)
         check_entries(data, expected, algorithm)
@@ -214,6 +215,17 @@ def load(cls: type, path: Path, env: Any, entries: Callable[[dict[str, Any], Any
         raise UserError(f"{path}: cannot load as a {algorithm} model: {_one_line(error)}") from None
     except (AssertionError, TypeError, IndexError, AttributeError) as error:  # SB3 on a foreign zip
         raise UserError(f"{path}: not a valid {algorithm} save ({_one_line(error)})") from None
+
+
+def _check_keys(data: dict[str, Any], cls: type) -> None:
+    """``ValueError`` for a ``data`` key that SB3's ``model.__dict__.update(data)`` would turn into
+    a replacement of a method or property of ``cls`` (a file can hold any plain JSON keys)."""
+    for key in data:
+        attribute = getattr(cls, key, None)
+        if key.startswith("__") or callable(attribute) or isinstance(attribute, property):
+            raise ValueError(
+                f"its data entry {_short_repr(key)} would replace the {cls.__name__} attribute of that name"
+            )
 
 
 class _SpacesOnly:

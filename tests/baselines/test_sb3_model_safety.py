@@ -191,3 +191,15 @@ def test_train_resume_from_a_crafted_checkpoint_never_runs_it(tmp_path, capsys):
         f"icarus: error: {checkpoint}: cannot load as a DQN model: entry 'gamma' holds a pickled Python object that "
         "no DQN model of this code saves; pickles can run code, so the file is not loaded (docs/security.md)\n"
     )
+
+
+def test_a_plain_entry_that_would_replace_a_method_is_refused(saved, tmp_path):
+    name, _, config, env, path = saved
+    crafted = tmp_path / "crafted.zip"
+    _rewrite_data(path, crafted, lambda data: data.update(predict=1))
+    with pytest.raises(UserError) as caught:
+        MODULES[name][0].load(crafted, env, config.agent_config)
+    assert str(caught.value) == (
+        f"{crafted}: cannot load as a {name.upper()} model: its data entry 'predict' would replace the "
+        f"{name.upper()} attribute of that name"
+    )
