@@ -7,7 +7,6 @@ import json
 import logging
 import os
 import sys
-import threading
 from pathlib import Path
 from typing import Any
 
@@ -222,16 +221,17 @@ def run(args: argparse.Namespace) -> int:
     except Exception as error:
         raise UserError(f"cannot serve {env_id!r}: {type(error).__name__}: {error}") from None
     serve(server, ready=ready)
-    if server.running_threads():
-        _exit_now(0)
+    busy = server.running_threads()
+    if busy:
+        _exit_now(0, len(busy))
     return 0
 
 
-def _exit_now(code: int) -> None:
+def _exit_now(code: int, busy: int) -> None:
     """Exit without finalising the interpreter: a connection thread stuck in a C call would be
     killed mid-call by the finalisation (``pthread_exit``), which aborts the process ("FATAL:
     exception not rethrown", exit -6) when the call's stack has C++ frames. The log is flushed first."""
-    logging.getLogger(__name__).info("exiting with %d connection thread(s) still busy", threading.active_count() - 1)
+    logging.getLogger(__name__).info("exiting with %d connection thread(s) still busy", busy)
     logging.shutdown()
     sys.stdout.flush()
     sys.stderr.flush()

@@ -169,6 +169,8 @@ def test_sigterm_with_abandoned_threads_exits_0(tmp_path, attempt):
         assert process.stop(signal.SIGTERM, timeout=60) == 0
         log = process.log()
         assert "server stopped" in log and "FATAL" not in log
+        # the thread in its 600 s sleep is still alive: the process exits without finalising
+        assert "exiting with 1 connection thread(s) still busy" in log
     finally:
         for raw in clients:
             try:
