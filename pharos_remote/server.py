@@ -591,7 +591,8 @@ class EnvServer:
         try:
             listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
             listener.bind(sockaddr)
-            listener.listen(min(self.max_connections * 2, socket.SOMAXCONN))
+            # a backlog beyond the pools: a burst of connections waits for accept, not for SYN retries
+            listener.listen(min(max(64, 2 * (self.max_connections + self.max_handshakes)), socket.SOMAXCONN))
         except OSError:
             listener.close()
             raise

@@ -47,9 +47,9 @@ def test_silent_and_slowloris_sockets_do_not_lock_out_a_client_with_the_token(tm
     sockets = []
     try:
         for _ in range(20):
-            sockets.append(RawClient(process.address))
+            sockets.append(RawClient(process.address, timeout=60))
         for _ in range(5):
-            slow = RawClient(process.address)
+            slow = RawClient(process.address, timeout=60)
             slow.send_raw(b"\x00\x00")
             sockets.append(slow)
         _served(process.address)
