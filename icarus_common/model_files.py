@@ -87,11 +87,15 @@ def _read_npy(handle: IO[bytes], available: int) -> np.ndarray:
     declared = int(np.prod(shape, dtype=object)) * dtype.itemsize
     if declared > available:
         raise ValueError(f"declares shape {shape} ({declared:,} bytes) but holds {available:,} bytes")
-    data = handle.read(declared)
-    if len(data) != declared:
-        raise ValueError(f"truncated: {len(data):,} of the {declared:,} bytes its shape {shape} needs")
-    array = np.frombuffer(bytearray(data), dtype=dtype)
-    return array.reshape(shape[::-1]).transpose() if fortran else array.reshape(shape)
+    array = np.empty(shape[::-1] if fortran else shape, dtype=dtype)  # at most the bytes the zip holds
+    view = memoryview(array.reshape(-1).view(np.uint8))
+    read = 0
+    while read < declared:
+        count = handle.readinto(view[read:])
+        if not count:
+            raise ValueError(f"truncated: {read:,} of the {declared:,} bytes its shape {shape} needs")
+        read += count
+    return array.transpose() if fortran else array
 
 
 def read_npz(name: str) -> dict[str, np.ndarray]:

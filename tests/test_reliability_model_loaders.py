@@ -1,5 +1,5 @@
 """Every model-file loader x {deep nesting, a huge declared size, random bytes, a truncated file, an
-empty file, a directory}: one error line naming the file, raised before anything large is read or
+empty file, a directory, a device}: one error line naming the file, raised before anything large is read or
 allocated (the size checks name the declared size, which only a check of the header can know).
 
 Loaders: the Icarus ``.npz`` (icarus/save_file.py), the rule-based ``.json``
@@ -114,6 +114,7 @@ MAKERS = {
     "truncated": lambda kind, valid, path: path.write_bytes(valid.read_bytes()[: valid.stat().st_size // 2]),
     "empty": lambda kind, valid, path: path.write_bytes(b""),
     "directory": lambda kind, valid, path: path.mkdir(),
+    "a device": lambda kind, valid, path: path.symlink_to("/dev/zero"),  # endless bytes: never read
 }
 KINDS = ("icarus", "rule_based", "stack", "dqn", "ppo")
 #: what the one line says, beyond the file's name, where it is specific to the input
@@ -128,6 +129,7 @@ EXPECTED = {
     },
     "empty": "the file is empty",
     "directory": "it is a directory, not a file",
+    "a device": "it is not a regular file",
 }
 
 
@@ -149,8 +151,8 @@ def test_every_loader_refuses_every_damaged_file_in_one_line(models, tmp_path, k
         assert expected in message, message
 
 
-def test_the_class_covers_five_loaders_by_six_inputs():
-    assert len(KINDS) * len(MAKERS) == 30  # the count the closing table reports
+def test_the_class_covers_five_loaders_by_seven_inputs():
+    assert len(KINDS) * len(MAKERS) == 35  # the count the closing table reports
 
 
 # --------------------------------------------------------------------------- remote frames
@@ -193,3 +195,23 @@ def test_a_frame_cut_short_is_a_closed_connection_mid_frame():
         with pytest.raises(ConnectionClosed) as caught:
             FrameReader(right, 1 << 20).read_message()
     assert caught.value.partial and str(caught.value) == "connection closed in the middle of a frame"
+
+
+def test_read_npz_reads_what_numpy_writes(tmp_path):
+    """The header-first reader returns NumPy's own arrays: values, dtypes, shapes, memory order."""
+    from icarus_common.model_files import read_npz
+
+    arrays = {
+        "q": np.arange(12.0).reshape(3, 4),
+        "fortran": np.asfortranarray(np.arange(6, dtype=np.int32).reshape(2, 3)),
+        "empty": np.zeros((0, 3)),
+        "flags": np.array([True, False]),
+        "scalar": np.array(np.float32(2.5)),
+        "big_endian": np.array([1, 2], dtype=">u2"),
+    }
+    np.savez(tmp_path / "a.npz", **arrays)
+    read = read_npz(str(tmp_path / "a.npz"))
+    assert sorted(read) == sorted(arrays)
+    for key, array in arrays.items():
+        assert read[key].dtype == array.dtype and read[key].shape == array.shape and np.array_equal(read[key], array)
+    assert read["fortran"].flags.f_contiguous and read["q"].flags.writeable
