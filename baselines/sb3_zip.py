@@ -13,6 +13,7 @@ which loads tensors only. See docs/security.md.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import zipfile
@@ -43,19 +44,30 @@ RUN_STATE_TYPES = {
     "ep_info_buffer": "<class 'collections.deque'>",
     "ep_success_buffer": "<class 'collections.deque'>",
 }
-#: largest ``*.pth`` member read [bytes]: far above any MLP an experiment file can ask for
-MAX_WEIGHTS_BYTES = 2**31
+#: largest zip, and ``*.pth`` member, read [bytes]: far above any MLP an experiment file can ask for
+MAX_ZIP_BYTES = 2**31
 #: description fields that differ between two equal objects (a seeded RNG, memory addresses)
 _UNSTABLE_FIELDS = frozenset({"_np_random"})
 
 
-def read_data(path: Path) -> dict[str, Any]:
-    """The zip's ``data`` member as JSON, bounded; ``ValueError`` for anything that is not an SB3 zip."""
+def read_zip(path: Path) -> bytes:
+    """The file's bytes (at most :data:`MAX_ZIP_BYTES`): checked and then loaded from memory, so
+    that SB3 reads exactly the bytes that were checked."""
     name = os.fspath(path)
     model_files.check_regular_file(name)
-    with zipfile.ZipFile(name) as archive:
+    size = os.path.getsize(name)
+    if size > MAX_ZIP_BYTES:
+        raise ValueError(f"{size:,} bytes, more than the {MAX_ZIP_BYTES:,} of any model this code saves")
+    with open(name, "rb") as handle:
+        return handle.read(MAX_ZIP_BYTES + 1)
+
+
+def read_data(path: Path | bytes) -> dict[str, Any]:
+    """The zip's ``data`` member as JSON, bounded; ``ValueError`` for anything that is not an SB3 zip."""
+    raw = path if isinstance(path, bytes) else read_zip(path)
+    with zipfile.ZipFile(io.BytesIO(raw)) as archive:
         for info in archive.infolist():
-            if info.filename.endswith(".pth") and info.file_size > MAX_WEIGHTS_BYTES:
+            if info.filename.endswith(".pth") and info.file_size > MAX_ZIP_BYTES:
                 raise ValueError(f"member {info.filename!r} declares {info.file_size:,} bytes")
         if "data" not in archive.namelist():
             raise ValueError("not an SB3 model zip (no 'data' member)")
@@ -204,13 +216,14 @@ def load(cls: type, path: Path, env: Any, entries: Callable[[dict[str, Any], Any
     """
     algorithm = cls.__name__
     try:
-        data = read_data(path)
+        raw = read_zip(path)
+        data = read_data(raw)
         _check_keys(data, cls)
         space_env = env if env is not None else _SpacesOnly(*spaces_from_data(data))
         expected = entries(data, space_env)
         check_entries(data, expected, algorithm)
         supplied = {**run_state(data), **expected}
-        return cls.load(path, env=env, device="cpu", custom_objects=supplied)
+        return cls.load(io.BytesIO(raw), env=env, device="cpu", custom_objects=supplied)
     except (ValueError, KeyError, OSError, EOFError, RuntimeError, zipfile.BadZipFile) as error:
         raise UserError(f"{path}: cannot load as a {algorithm} model: {_one_line(error)}") from None
     except (AssertionError, TypeError, IndexError, AttributeError) as error:  # SB3 on a foreign zip
