@@ -160,12 +160,8 @@ def _read_token(path_text: str | None) -> str | None:
     return token
 
 
-def run(args: argparse.Namespace) -> int:
-    logging.basicConfig(
-        level=getattr(logging, args.log_level),
-        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
-        stream=sys.stderr,
-    )
+def _check_limits(args: argparse.Namespace) -> None:
+    """One-line ``UserError`` for a port, count or timeout out of range."""
     if not 0 <= args.port < 65536:
         raise UserError(f"--port: {args.port} is not in 0..65535")
     if args.max_connections < 1:
@@ -178,6 +174,15 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--handshake-timeout: must be positive and finite, got {args.handshake_timeout}")
     if args.max_handshakes < 1:
         raise UserError(f"--max-handshakes: must be at least 1, got {args.max_handshakes}")
+
+
+def run(args: argparse.Namespace) -> int:
+    logging.basicConfig(
+        level=getattr(logging, args.log_level),
+        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        stream=sys.stderr,
+    )
+    _check_limits(args)
     env_config = _parse_env_config(args.env_config)
     token = _read_token(args.token_file)
     env_id, config = resolve_target(args.target, env_config)
