@@ -73,6 +73,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="close a connection whose reset, step or render runs longer than S seconds (default: %(default)s)",
     )
     parser.add_argument(
+        "--handshake-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="close a connection whose hello (token included) is not complete S seconds after it connects "
+        "(default: %(default)s)",
+    )
+    parser.add_argument(
+        "--max-handshakes",
+        type=int,
+        default=8,
+        metavar="N",
+        help="connections still in the handshake, apart from the --max-connections slots; when full, the oldest "
+        "is dropped (default: %(default)s)",
+    )
+    parser.add_argument(
         "--fixed-config",
         action="store_true",
         help="refuse clients that ask for their own env config (in hello or in reset options)",
@@ -144,12 +160,8 @@ def _read_token(path_text: str | None) -> str | None:
     return token
 
 
-def run(args: argparse.Namespace) -> int:
-    logging.basicConfig(
-        level=getattr(logging, args.log_level),
-        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
-        stream=sys.stderr,
-    )
+def _check_limits(args: argparse.Namespace) -> None:
+    """One-line ``UserError`` for a port, count or timeout out of range."""
     if not 0 <= args.port < 65536:
         raise UserError(f"--port: {args.port} is not in 0..65535")
     if args.max_connections < 1:
@@ -158,6 +170,19 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--idle-timeout: must be positive and finite, got {args.idle_timeout}")
     if not 0 < args.request_timeout < float("inf"):
         raise UserError(f"--request-timeout: must be positive and finite, got {args.request_timeout}")
+    if not 0 < args.handshake_timeout < float("inf"):
+        raise UserError(f"--handshake-timeout: must be positive and finite, got {args.handshake_timeout}")
+    if args.max_handshakes < 1:
+        raise UserError(f"--max-handshakes: must be at least 1, got {args.max_handshakes}")
+
+
+def run(args: argparse.Namespace) -> int:
+    logging.basicConfig(
+        level=getattr(logging, args.log_level),
+        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        stream=sys.stderr,
+    )
+    _check_limits(args)
     env_config = _parse_env_config(args.env_config)
     token = _read_token(args.token_file)
     env_id, config = resolve_target(args.target, env_config)
@@ -182,6 +207,8 @@ def run(args: argparse.Namespace) -> int:
         idle_timeout=args.idle_timeout,
         request_timeout=args.request_timeout,
         allow_client_config=not args.fixed_config,
+        handshake_timeout=args.handshake_timeout,
+        max_handshakes=args.max_handshakes,
     )
 
     def ready(address: tuple[str, int]) -> None:
@@ -199,4 +226,18 @@ def run(args: argparse.Namespace) -> int:
     except Exception as error:
         raise UserError(f"cannot serve {env_id!r}: {type(error).__name__}: {error}") from None
     serve(server, ready=ready)
+    busy = server.running_threads()
+    if busy:
+        _exit_now(0, len(busy))
     return 0
+
+
+def _exit_now(code: int, busy: int) -> None:
+    """Exit without finalising the interpreter: a connection thread stuck in a C call would be
+    killed mid-call by the finalisation (``pthread_exit``), which aborts the process ("FATAL:
+    exception not rethrown", exit -6) when the call's stack has C++ frames. The log is flushed first."""
+    logging.getLogger(__name__).info("exiting with %d connection thread(s) still busy", busy)
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
