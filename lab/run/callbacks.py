@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import sys
 import time
+import zipfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -16,6 +17,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from icarus_common.atomic import atomic_write
+from icarus_common.errors import UserError
 from lab.measure.evaluation import EpisodeSummary, aggregate, evaluate
 from lab.run.run_folder import RunFolder
 from lab.run.trajectory_log import TrajectoryWriter
@@ -132,9 +134,17 @@ class EvaluationCallback(BaseCallback):
 
 
 def load_evaluations(path: Path, up_to_step: int | None = None) -> dict[str, list]:
-    """Read ``evaluations.npz`` back as lists (for resume), keeping rows up to ``up_to_step``."""
-    with np.load(path) as data:
-        history = {k: data[k].tolist() for k in data.files}
+    """Read ``evaluations.npz`` back as lists (for resume), keeping rows up to ``up_to_step``.
+
+    A damaged file (cut short, not an archive, a key missing) is a one-line ``UserError``.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            history = {k: data[k].tolist() for k in data.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
+        raise UserError(f"{path} is damaged ({type(error).__name__}: {error}); cannot resume its evaluations") from None
+    if "timesteps" not in history or any(len(v) != len(history["timesteps"]) for v in history.values()):
+        raise UserError(f"{path} is damaged: its arrays do not hold one row per evaluation (timesteps)")
     if up_to_step is not None:
         keep = [i for i, t in enumerate(history["timesteps"]) if t <= up_to_step]
         history = {k: [v[i] for i in keep] for k, v in history.items()}

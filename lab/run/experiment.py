@@ -124,8 +124,11 @@ class ExperimentConfig(StrictModel):
         return self._agent_config
 
     def run_folder(self) -> Path:
-        """The folder ``output.folder`` names, with ``{name}`` and ``{seed}`` filled in."""
-        return Path(self.output.folder.format(name=self.name, seed=self.seed))
+        """The folder ``output.folder`` names, with ``{name}`` and ``{seed}`` filled in (checked:
+        :func:`lab.run.run_folder.format_folder`)."""
+        from lab.run.run_folder import format_folder
+
+        return format_folder(self.output.folder, name=self.name, seed=self.seed)
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved config, every default filled in; reloads to an equal config."""

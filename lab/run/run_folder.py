@@ -13,22 +13,120 @@
       lap_times.png               lap time per lap, for runs of several laps (lab.measure.plots)
       evaluation.json             the last `icarus evaluate` summary
       discarded/                  log rows after the checkpoint a resume started from
+      .lock                       held (flock) by the one process training the run; removed after
 
 Nothing else names these files. Every whole-file write is atomic and fsync'ed
 (:mod:`icarus_common.atomic`): a run killed at any moment leaves each file as it was before the write
 or as it is after it. The append-only logs (monitor, trajectory) are cut back on resume by
 :meth:`RunFolder.truncate_to_step`, which moves what it cuts to ``discarded/`` (nothing is
 deleted) and rewrites the logs atomically too.
+
+One process at a time trains a run: :meth:`RunFolder.lock` takes an exclusive ``flock`` on
+``RUN/.lock`` (released by the kernel when the process dies, so a killed run is never left locked).
+``config.yaml`` starts with a digest of its settings (every key but the budget and the remote env's
+address), so that a resume can refuse a config edited by hand (:meth:`RunFolder.check_config_unchanged`).
 """
 
 from __future__ import annotations
 
+import errno
+import hashlib
+import json
 import os
+import string
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from icarus_common.atomic import atomic_write, atomic_write_text
+from icarus_common.errors import UserError
+from lab.run import trajectory_log
 from lab.run.trajectory_log import TrajectoryState, state_after
+
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - not POSIX: runs are not locked
+    fcntl = None
+
+#: the first line of config.yaml: the digest of its settings (see RunFolder.check_config_unchanged)
+DIGEST_PREFIX = "# settings digest: "
+#: keys a resume may change, left out of the digest: the budget (to extend a run) and where a remote env is served
+CHANGEABLE_KEYS = ("budget.timesteps", "budget.laps", "env.kwargs.address")
+#: the longest file name most file systems take (ext4, APFS, NTFS: 255 bytes)
+NAME_MAX = 255
+
+
+def check_folder_path(path: str | os.PathLike, what: str) -> Path:
+    """A one-line UserError unless ``path`` can be (or is) a folder: not a file, not a dangling
+    symbolic link, no name too long. ``what`` names the argument (``--out``)."""
+    path = Path(path)
+    if path.is_symlink() and not path.exists():
+        raise UserError(f"{what} {path} is a symbolic link to {os.readlink(path)}, which does not exist")
+    if path.exists() and not path.is_dir():
+        raise UserError(f"{what} {path} is a file, not a folder")
+    check_name_lengths(path, what)
+    return path
+
+
+def check_file_path(path: str | os.PathLike, what: str) -> Path:
+    """A one-line UserError unless ``path`` is an existing file (not a folder, not a dangling link)."""
+    path = Path(path)
+    check_name_lengths(path, what)
+    if path.is_symlink() and not path.exists():
+        raise UserError(f"{what} {path} is a symbolic link to {os.readlink(path)}, which does not exist")
+    if path.is_dir():
+        raise UserError(f"{what} {path} is a folder, not a file")
+    if not path.exists():
+        raise UserError(f"{what} {path}: no such file")
+    return path
+
+
+def check_name_lengths(path: Path, what: str) -> None:
+    long = [part for part in Path(path).parts if len(os.fsencode(part)) > NAME_MAX]
+    if long:
+        raise UserError(f"{what}: the name {long[0][:40]}... is {len(os.fsencode(long[0]))} bytes long (at most {NAME_MAX})")
+
+
+def format_folder(template: str, *, name: str, seed: int) -> Path:
+    """``output.folder`` with ``{name}`` and ``{seed}`` filled in; a UserError naming the key for any
+    other field, a format spec or conversion, a name that is not one plain file name, or a result
+    with ``..`` in it (a run folder never lands outside the folder the template names)."""
+    try:
+        fields = [(f, spec, conv) for _, f, spec, conv in string.Formatter().parse(template) if f is not None]
+    except ValueError as error:
+        raise UserError(f"output.folder {template!r}: {error} (write {{{{ and }}}} for literal braces)") from None
+    for field_name, spec, conversion in fields:
+        if field_name not in ("name", "seed") or spec or conversion:
+            raise UserError(
+                f"output.folder {template!r}: only {{name}} and {{seed}} are filled in, got {{{field_name}"
+                + (f"!{conversion}" if conversion else "") + (f":{spec}" if spec else "") + "}"
+            )
+    if "{name}" in template and (name in (".", "..") or "/" in name or os.sep in name or "\0" in name):
+        raise UserError(f"name {name!r} is used in output.folder {template!r}: it must be a plain file name (no / or ..)")
+    folder = Path(template.format(name=name, seed=seed))
+    if ".." in folder.parts:
+        raise UserError(f"output.folder {template!r} gives {folder}, which climbs out with '..'")
+    check_name_lengths(folder, "output.folder")
+    return folder
+
+
+def settings_digest(data: Any) -> str:
+    """SHA-256 of an experiment mapping without :data:`CHANGEABLE_KEYS`, in a canonical JSON form."""
+    if not isinstance(data, dict):
+        return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()
+    data = json.loads(json.dumps(data, default=str))
+    for key in CHANGEABLE_KEYS:
+        section, _, leaf = key.rpartition(".")
+        node = data
+        for part in section.split("."):
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict):
+            node.pop(leaf, None)
+    budget = data.get("budget")
+    if isinstance(budget, dict) and not budget:
+        data.pop("budget")
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
 class RunFolder:
@@ -36,7 +134,7 @@ class RunFolder:
 
     CONFIG = "config.yaml"
     MONITOR = "monitor.csv"
-    TRAJECTORY = "trajectory.csv"
+    TRAJECTORY = trajectory_log.FILE_NAME
     EVALUATIONS = "evaluations.npz"
     CHECKPOINTS = "checkpoints"
     MODEL_STEM = "model"
@@ -44,6 +142,7 @@ class RunFolder:
     LAP_PLOT = "lap_times.png"
     EVALUATION_SUMMARY = "evaluation.json"
     DISCARDED = "discarded"
+    LOCK = ".lock"
 
     def __init__(self, path: str | os.PathLike) -> None:
         self.path = Path(path)
@@ -104,7 +203,8 @@ class RunFolder:
         return self.config.is_file()
 
     def is_empty(self) -> bool:
-        return not self.path.exists() or not any(self.path.iterdir())
+        """No files (the lock of the process creating it aside)."""
+        return not self.path.is_dir() or not any(p.name != self.LOCK for p in self.path.iterdir())
 
     def monitor_start_time(self) -> float | None:
         """The ``t_start`` in ``monitor.csv``'s header (None without a readable one).
@@ -150,7 +250,49 @@ class RunFolder:
         if not self.is_empty():
             raise FileExistsError(f"run folder {self.path} already exists and is not empty")
         self.path.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(self.config, config_yaml)
+        self.write_config(config_yaml)
+
+    def write_config(self, config_yaml: str) -> None:
+        """``config.yaml``: the digest line, then the resolved config."""
+        digest = settings_digest(yaml.safe_load(config_yaml))
+        atomic_write_text(
+            self.config,
+            f"{DIGEST_PREFIX}{digest}\n# (icarus train --resume refuses an edited config; only the budget and "
+            "env.kwargs.address may change, with --set)\n" + config_yaml,
+        )
+
+    def check_config_unchanged(self) -> None:
+        """A UserError when ``config.yaml``'s settings differ from its digest line (edited by hand).
+
+        A config without the line (a run made before it was written) is not checked.
+        """
+        text = self.config.read_text(encoding="utf-8")
+        first = text.partition("\n")[0]
+        if not first.startswith(DIGEST_PREFIX):
+            return
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError:
+            data = None
+        if settings_digest(data) != first.removeprefix(DIGEST_PREFIX).strip():
+            raise UserError(
+                f"{self.config} was edited since the run started: a resumed run keeps its settings (only "
+                "--set budget.timesteps=N, budget.laps=N or env.kwargs.address=HOST:PORT may change); "
+                "start a new run for new settings"
+            )
+
+    def lock(self, *, wait: bool = False) -> RunLock:
+        """Take the run's lock (making the folder); a UserError if another process holds it.
+
+        ``wait=True`` blocks until it is free instead. Release with :meth:`RunLock.release` (or
+        use it as a context manager); the kernel releases it when the process dies.
+        """
+        check_folder_path(self.path, "run folder")
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise UserError(f"cannot make run folder {self.path}: {error.strerror}") from None
+        return RunLock(self.path / self.LOCK, wait=wait)
 
     def save_agent(self, agent: Any, path: Path) -> Path:
         """``agent.save`` into a temporary sibling, fsync'ed, then renamed over ``path``.
@@ -239,6 +381,57 @@ class RunFolder:
         with atomic_write(path, "w", encoding="utf-8", newline="") as handle:
             handle.write("".join(head) + "".join(kept))
         return columns, kept_fields
+
+
+class RunLock:
+    """An exclusive ``flock`` on a run's ``.lock`` file, held until :meth:`release`.
+
+    The file is removed on release, while still locked; a process that opened the old file
+    meanwhile sees that its file is no longer the one at the path and tries again.
+    """
+
+    def __init__(self, path: Path, *, wait: bool = False) -> None:
+        self.path = Path(path)
+        self._fd: int | None = None
+        if fcntl is None:
+            return
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+            except OSError as error:
+                os.close(fd)
+                if error.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
+                    raise
+                raise UserError(
+                    f"run folder {self.path.parent} is in use by another process (its lock {self.path.name} is "
+                    "held): wait for that process to finish or stop it"
+                ) from None
+            try:
+                current = os.stat(self.path).st_ino
+            except FileNotFoundError:
+                current = None
+            if current == os.fstat(fd).st_ino:
+                break
+            os.close(fd)
+        self._fd = fd
+        try:  # who holds it, for a person looking; the lock itself is the flock
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
+        except OSError:  # a full disk or a file-size limit: the writes that matter will say so
+            pass
+
+    def release(self) -> None:
+        if self._fd is not None:
+            self.path.unlink(missing_ok=True)
+            os.close(self._fd)
+            self._fd = None
+
+    def __enter__(self) -> RunLock:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
 
 
 def _first(count: int):

@@ -54,8 +54,10 @@ class TrainResult:
     complete: bool = False
 
 
-#: the keys ``resume`` lets ``--set`` change: a run's budget, to extend it
-EXTENDABLE_KEYS = ("budget.timesteps", "budget.laps")
+#: the keys ``resume`` lets ``--set`` change: a run's budget, to extend it, and the address of a
+#: remote env (where the env is served is not a learning setting: a restarted server may move)
+EXTENDABLE_KEYS = ("budget.timesteps", "budget.laps", "env.kwargs.address")
+BUDGET_KEYS = ("budget.timesteps", "budget.laps")
 
 
 def train(
@@ -74,14 +76,23 @@ def train(
     callbacks) run after the run-folder ones, e.g. to watch or stop a run from a library caller.
     """
     run = RunFolder(run_dir if run_dir is not None else _free_folder(config.run_folder()))
+    _refuse_taken(run)
+    _check_agent_fits_env(config)
+    with run.lock():
+        _refuse_taken(run)  # another process may have started it meanwhile
+        run.create(config.to_yaml())
+        return _run(config, run, start=None, progress=progress, extra_callbacks=extra_callbacks, stream=stream)
+
+
+def _refuse_taken(run: RunFolder) -> None:
+    from lab.run.run_folder import check_folder_path
+
+    check_folder_path(run.path, "run folder")
     if not run.is_empty():
         raise UserError(
             f"run folder {run.path} already exists and is not empty; "
             f"continue it with 'icarus train --resume {run.path}' or choose another --out"
         )
-    _check_agent_fits_env(config)
-    run.create(config.to_yaml())
-    return _run(config, run, start=None, progress=progress, extra_callbacks=extra_callbacks, stream=stream)
 
 
 def _check_agent_fits_env(config: ExperimentConfig) -> None:
@@ -127,14 +138,20 @@ def resume(
     run = RunFolder(run_dir)
     if not run.is_run():
         raise UserError(f"{run.path} is not a run folder (no {run.CONFIG})")
-    overrides = list(overrides)
+    with run.lock():
+        return _resume_locked(run, list(overrides), progress=progress, stream=stream)
+
+
+def _resume_locked(run: RunFolder, overrides: list[str], *, progress: bool, stream) -> TrainResult:
     keys = [item.partition("=")[0].strip() for item in overrides]
     refused = [key for key in keys if key not in EXTENDABLE_KEYS]
     if refused:
         raise UserError(
             "--resume RUN takes no CONFIG, --seed, --out or --set: the run keeps its own config "
-            f"(--set {refused[0]} refused; only --set budget.timesteps=N or budget.laps=N extends it)"
+            f"(--set {refused[0]} refused; only --set budget.timesteps=N or budget.laps=N extends it, "
+            "and env.kwargs.address=HOST:PORT moves a remote env)"
         )
+    run.check_config_unchanged()
     # A switch between the two budget kinds: the other one is dropped (a budget is exactly one of them).
     if "budget.laps" in keys and "budget.timesteps" not in keys:
         overrides.append("budget.timesteps=null")
@@ -145,17 +162,19 @@ def resume(
     final = run.model(suffix)
     if final.exists():
         steps, laps = _logged_progress(run)
+        if steps == 0:
+            raise UserError(
+                f"{run.trajectory} logs no step, yet the run has its final model {final.name}: the log is "
+                "damaged, so the step count to resume from is unknown; start a new run"
+            )
         budget = config.budget
-        if (steps >= budget.timesteps) if budget.timesteps is not None else (laps >= budget.laps):
+        reached = (steps >= budget.timesteps) if budget.timesteps is not None else (laps >= budget.laps)
+        if reached:
+            if any(key not in BUDGET_KEYS for key in keys):  # a new address: recorded, nothing to train
+                _record_config(run, config)
             return TrainResult(run.path, final, steps, laps, 0.0, complete=True)
     if keys:
-        # The new budget is the run's from now on; the previous config is kept aside. Written before
-        # anything is moved, so that a failed write (a full disk) leaves the run as it was.
-        previous = run.config.read_text(encoding="utf-8")
-        atomic_write_text(
-            run.discarded / f"config-before-extension-{len(list(run.discarded.glob('config-*')))}.yaml", previous
-        )
-        atomic_write_text(run.config, config.to_yaml())
+        _record_config(run, config)
     if final.exists():
         # Extending a finished run: its final model is the checkpoint of its last step from now on.
         checkpoint = run.checkpoint(steps, suffix)
@@ -166,6 +185,16 @@ def resume(
     found = run.latest_checkpoint(suffix)
     state = run.truncate_to_step(found[0] if found else 0)
     return _run(config, run, start=(found, state), progress=progress, extra_callbacks=None, stream=stream)
+
+
+def _record_config(run: RunFolder, config: ExperimentConfig) -> None:
+    """The new budget (or address) is the run's from now on; the previous config is kept aside.
+    Written before anything is moved, so that a failed write (a full disk) leaves the run as it was."""
+    previous = run.config.read_text(encoding="utf-8")
+    atomic_write_text(
+        run.discarded / f"config-before-extension-{len(list(run.discarded.glob('config-*')))}.yaml", previous
+    )
+    run.write_config(config.to_yaml())
 
 
 def _logged_progress(run: RunFolder) -> tuple[int, int]:

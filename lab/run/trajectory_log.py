@@ -16,6 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from icarus_common.errors import UserError
+
+#: the log's file name in a run folder (lab.run.run_folder.RunFolder.trajectory)
+FILE_NAME = "trajectory.csv"
 #: the columns before the reward terms
 BASE_COLUMNS = (
     "step",
@@ -142,29 +146,54 @@ def _action(action: Any) -> str:
 
 
 def read_trajectory(path: str | Path) -> dict[str, np.ndarray]:
-    """Numeric columns of a trajectory log (the file, or a run folder) as arrays (``filtered`` as 0/1)."""
+    """Numeric columns of a trajectory log (the file, or a run folder) as arrays (``filtered`` as 0/1).
+
+    A row cut short by a kill (fewer fields than the header) is skipped; a damaged log (no header,
+    a column of the format missing, a field that is not a number) is a one-line ``UserError`` naming
+    the file and the line.
+    """
     path = Path(path)
     if path.is_dir():
-        from lab.run.run_folder import RunFolder  # run_folder imports this module
-
-        path = RunFolder(path).trajectory
+        path = path / FILE_NAME
     with path.open(newline="") as handle:
         reader = csv.reader(handle)
         try:
             header = next(reader)
         except StopIteration:
-            raise ValueError(f"{path}: empty trajectory log") from None
-        rows = [row for row in reader if len(row) == len(header)]
+            raise UserError(f"{path}: empty trajectory log (no header line)") from None
+        except (csv.Error, UnicodeDecodeError) as error:
+            raise UserError(f"{path}: not a trajectory log ({error})") from None
+        missing = [c for c in (*BASE_COLUMNS, *TAIL_COLUMNS) if c not in header]
+        if missing:
+            raise UserError(f"{path}: not a trajectory log: no column {missing[0]!r} in its header")
+        try:
+            rows = [(reader.line_num, row) for row in reader if len(row) == len(header)]
+        except (csv.Error, UnicodeDecodeError) as error:
+            raise UserError(f"{path}: damaged trajectory log near line {reader.line_num + 1} ({error})") from None
     columns: dict[str, np.ndarray] = {}
     for index, name in enumerate(header):
-        values = [row[index] for row in rows]
+        values = [row[index] for _, row in rows]
         if name == "filtered":
             columns[name] = np.array([1 if v else 0 for v in values], dtype=np.int64)
         elif name == "lane_change":
             columns[name] = np.array(values, dtype=object)
         else:
-            columns[name] = np.array([float(v) if v not in ("",) else np.nan for v in values], dtype=float)
+            columns[name] = _numbers(path, name, rows, index)
     return columns
+
+
+def _numbers(path: Path, name: str, rows: list[tuple[int, list[str]]], index: int) -> np.ndarray:
+    values = np.empty(len(rows), dtype=float)
+    for i, (line, row) in enumerate(rows):
+        field = row[index]
+        try:
+            values[i] = float(field) if field != "" else np.nan
+        except ValueError:
+            if name == "action":  # a vector action ("1 0"): not one number, kept as NaN
+                values[i] = np.nan
+                continue
+            raise UserError(f"{path}: line {line}, column {name!r} is not a number: {field[:40]!r}") from None
+    return values
 
 
 def state_after(columns: Sequence[str], rows: Sequence[Sequence[str]], step: int) -> TrajectoryState:

@@ -33,7 +33,7 @@ def test_names_and_checkpoint_discovery(tmp_path):
 def test_create_refuses_a_folder_with_files(tmp_path):
     run = RunFolder(tmp_path / "run")
     run.create("name: x\n")
-    assert run.is_run() and run.config.read_text() == "name: x\n"
+    assert run.is_run() and run.config.read_text().endswith("\nname: x\n")
     with pytest.raises(FileExistsError, match="already exists and is not empty"):
         run.create("name: y\n")
 
