@@ -13,6 +13,10 @@ final_episodes: 3
 reference: rule_based             # the paper's Ulysses role: what good driving scores here
 tolerance: 0.05                   # good driving: lap time within 5% of the reference's
 workers: 2
+# steps to good driving: the first method's mean over the second's (a run that never gets there counts at the budget)
+ratios:
+  - [dqn, icarus]
+  - [dqn, icarus_bias]
 methods:
   icarus:
     experiment: accel.yaml

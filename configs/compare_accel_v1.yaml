@@ -16,6 +16,10 @@ final_episodes: 20                # held-out laps per run for the table (and as 
 reference: rule_based
 tolerance: 0.05
 workers: 2
+# steps to good driving: the first method's mean over the second's (a run that never gets there counts at the budget)
+ratios:
+  - [dqn, icarus]
+  - [dqn, icarus_bias]
 methods:
   icarus:
     experiment: accel.yaml

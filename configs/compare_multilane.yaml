@@ -17,6 +17,9 @@ final_episodes: 3
 reference: rule_based
 tolerance: 0.05
 workers: 2
+# steps to good driving: the first method's mean over the second's (a run that never gets there counts at the budget)
+ratios:
+  - [dqn, icarus_monolithic]
 methods:
   subsumption_close_ahead:
     experiment: multilane_subsumption.yaml

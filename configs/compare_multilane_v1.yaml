@@ -20,6 +20,12 @@ final_episodes: 20                # held-out laps per run for the table (and as 
 reference: rule_based
 tolerance: 0.05
 workers: 2
+# steps to good driving: the first method's mean over the second's (a run that never gets there counts at the budget)
+ratios:
+  - [dqn, icarus_monolithic]
+  - [dqn, icarus_tuned]
+  - [dqn_tuned, icarus_monolithic]
+  - [dqn_tuned, icarus_tuned]
 methods:                          # the slow DQN runs first: they start first on the 2 workers
   dqn:
     experiment: dqn_multilane.yaml

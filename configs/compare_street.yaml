@@ -18,6 +18,9 @@ final_episodes: 20                # held-out streets per run for the table (and 
 reference: rule_based
 tolerance: 0.05
 workers: 1
+# steps to good driving: the first method's mean over the second's (a run that never gets there counts at the budget)
+ratios:
+  - [dqn, icarus_monolithic]
 methods:
   subsumption:
     experiment: street_subsumption_intersections.yaml

@@ -41,11 +41,23 @@ from lab.run.experiment import (
     validate_experiment,
 )
 from lab.run.run_folder import RunFolder
-from lab.run.sweep import JobResult, Log, default_log, make_jobs, read_results, run_sweep, write_outputs
+from lab.run.sweep import (
+    JobResult,
+    Log,
+    check_complete,
+    check_sweep_folder,
+    default_log,
+    make_jobs,
+    read_results,
+    run_sweep,
+    write_outputs,
+)
 from lab.run.yaml_io import load_yaml_file
 
 #: how many of a run's last evaluations "late good laps" looks at
 LATE_EVALUATIONS = 10
+#: seeds per method below which a 95% bootstrap interval is flagged as not meaningful
+MIN_SEEDS_FOR_CI = 3
 #: held-out laps per run at least, on a task whose traffic varies (the lap-time estimate's SE: README)
 MIN_FINAL_EPISODES_VARIED = 20
 
@@ -79,6 +91,20 @@ class CompareConfig(StrictModel):
     reference: str = Field("rule_based", description="the method whose lap time defines good driving")
     tolerance: float = Field(0.05, gt=0, lt=1, description="within this fraction of the reference lap time")
     workers: int = Field(2, gt=0)
+    ratios: list[tuple[str, str]] = Field(
+        default_factory=list,
+        description="pairs [A, B] of methods: the table gives A's mean steps to good driving over B's",
+    )
+
+    @model_validator(mode="after")
+    def _ratio_pairs_are_methods(self) -> CompareConfig:
+        for pair in self.ratios:
+            unknown = [m for m in pair if m not in self.methods]
+            if unknown:
+                raise ValueError(f"ratios: {unknown[0]!r} is not one of the methods: {', '.join(self.methods)}")
+            if pair[0] == pair[1]:
+                raise ValueError(f"ratios: a pair names two different methods, got [{pair[0]}, {pair[1]}]")
+        return self
 
     @model_validator(mode="after")
     def _reference_is_a_method(self) -> CompareConfig:
@@ -126,29 +152,47 @@ def compare(
     log: Log = default_log,
     backend: str = "process",
     address: str | None = None,
+    progress: bool = False,
 ) -> dict[str, Any]:
-    """Train every method on every seed (:mod:`lab.run.sweep`, on ``backend``) and analyse into ``out``."""
+    """Train every method on every seed (:mod:`lab.run.sweep`, on ``backend``) and analyse into
+    ``out``; a comparison already in ``out`` is resumed (its finished runs kept)."""
     seeds = range(config.first_seed, config.first_seed + config.seeds)
     jobs = make_jobs(out, methods, seeds, final_episodes=config.final_episodes, training_laps=True)
     log(
-        f"training {len(jobs)} runs ({len(methods)} methods x {config.seeds} seeds, "
-        f"{config.budget_timesteps} steps each) on {config.workers} workers"
+        f"{len(jobs)} runs ({len(methods)} methods x {plural(config.seeds, 'seed')}, "
+        f"{config.budget_timesteps} steps each) on {plural(min(config.workers, len(jobs)), 'worker')}"
     )
-    results = run_sweep(jobs, out, workers=config.workers, what="comparison", log=log, backend=backend, address=address)
-    return analyse(config, results, Path(out))
+    results = run_sweep(
+        jobs,
+        out,
+        workers=config.workers,
+        what="comparison",
+        log=log,
+        backend=backend,
+        address=address,
+        progress=progress,
+    )
+    return analyse(config, results, Path(out), log=log)
 
 
-def reanalyse(config: CompareConfig, source: Path, out: Path) -> dict[str, Any]:
+def reanalyse(config: CompareConfig, source: Path, out: Path, *, log: Log = default_log) -> dict[str, Any]:
     """Re-measure a finished comparison in ``source`` (its sweep.json and each run's
-    evaluations.npz; nothing is trained) and write the analysis to ``out``."""
+    evaluations.npz, in ``source``; nothing is trained) and write the analysis to ``out``."""
+    check_sweep_folder(out, "comparison")
     results = read_results(source)
     missing = [r.run_dir for r in results if not RunFolder(r.run_dir).evaluations.exists()]
     if missing:
         raise UserError(
             f"cannot re-analyse {source}: {len(missing)} of its runs have no evaluations.npz (first: "
-            f"{missing[0]}, relative to the working directory; results/ commits no run folders: re-run the comparison)"
+            f"{missing[0]}; results/ commits no run folders: re-run the comparison)"
         )
-    return analyse(config, results, Path(out))
+    check_complete(results, len(config.methods) * config.seeds, Path(source), log)
+    return analyse(config, results, Path(out), log=log)
+
+
+def plural(count: int, noun: str) -> str:
+    """``1 seed``, ``2 seeds``."""
+    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"
 
 
 def _evaluations(run_dir: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -190,8 +234,14 @@ def _good_rounds(
     return good
 
 
-def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[str, Any]:
+def analyse(config: CompareConfig, results: list[JobResult], out: Path, *, log: Log = default_log) -> dict[str, Any]:
     rng = seeding.generator(config.first_seed, "analysis")
+    fewest = min((sum(r.group == m for r in results) for m in config.methods), default=0)
+    if fewest < MIN_SEEDS_FOR_CI:
+        log(
+            f"warning: {plural(fewest, 'run')} per method at the fewest: the 95% bootstrap intervals from fewer than "
+            f"{MIN_SEEDS_FOR_CI} seeds are not meaningful (use --seeds {MIN_SEEDS_FOR_CI} or more for the table)"
+        )
     lap_limit, varied, speed_limit = _env_facts(config)
     reference_runs = {r.seed: r for r in results if r.group == config.reference}
     reference_laps = [
@@ -265,8 +315,9 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
         for key in stat_keys:
             entry[key] = _stat([row[key] for row in mine if row[key] is not None], rng)
         table[method] = entry
-    ratio = _dqn_icarus_ratio(
+    ratio = steps_ratios(
         {m: [row["steps_to_good"] for row in rows if row["method"] == m] for m in config.methods},
+        config.ratios,
         config.budget_timesteps,
     )
     traffic = traffic_summary([t for r in reference_runs.values() for t in r.final_traffic])
@@ -283,7 +334,7 @@ def analyse(config: CompareConfig, results: list[JobResult], out: Path) -> dict[
         "good_lap_time_s": reference_lap * (1 + config.tolerance),
         "tolerance": config.tolerance,
         "methods": table,
-        "dqn_to_icarus_steps_ratio": ratio,
+        "steps_to_good_ratios": ratio,
         "held_out_traffic": None
         if traffic is None
         else {k: v for k, v in traffic.items() if k not in ("counts", "desired_speeds_ftps")},
@@ -329,36 +380,39 @@ def _stat(values: list[float], rng: np.random.Generator) -> dict[str, Any] | Non
     return {"mean": float(np.mean(values)), "ci95": [low, high], "n": len(values)}
 
 
-def _dqn_icarus_ratio(steps: dict[str, list[float | None]], budget: int) -> dict[str, Any] | None:
-    """DQN's mean steps-to-good over Icarus' (each Icarus variant against each DQN variant).
+def steps_ratios(
+    steps: dict[str, list[float | None]], pairs: list[tuple[str, str]], budget: int
+) -> dict[str, Any] | None:
+    """For each pair ``(A, B)`` of the config's ``ratios``: A's mean steps to good driving over B's.
 
     ``steps`` holds each method's runs (None: never reached good driving). A run that never reached
     counts at the budget, so a method with such runs has a mean that is a lower bound: the ratio is then
-    "at least" (only DQN runs short of it), "at most" (only Icarus runs) or neither bound (both). The
+    "at least" (only A's runs short of it), "at most" (only B's) or neither bound (both). The
     means of the runs that reached alone would compare different subsets of seeds. Undefined when
     either method never reached good driving in any run.
     """
     ratios = {}
-    for dqn in (m for m in steps if m.startswith("dqn")):
-        for icarus in (m for m in steps if m.startswith("icarus")):
-            d, i = steps[dqn], steps[icarus]
-            key = f"{dqn}/{icarus}"
-            if all(x is None for x in d) or all(x is None for x in i):
-                who = dqn if all(x is None for x in d) else icarus
-                ratios[key] = {"ratio": None, "note": f"{who} never reached good driving"}
-                continue
-            never = {dqn: sum(x is None for x in d), icarus: sum(x is None for x in i)}
-            mean_d, mean_i = (float(np.mean([budget if x is None else x for x in runs])) for runs in (d, i))
-            bound = {(True, False): "at least", (False, True): "at most", (True, True): "neither"}.get(
-                (never[dqn] > 0, never[icarus] > 0)
-            )
-            entry: dict[str, Any] = {"ratio": mean_d / mean_i}
-            if bound is not None:
-                short = ", ".join(f"{m} {n} of {len(steps[m])}" for m, n in never.items() if n)
-                entry["bound"] = bound
-                entry["note"] = f"runs that never reached good driving count at the {budget:,}-step budget: {short}"
-            ratios[key] = entry
+    for first, second in pairs:
+        ratios[f"{first}/{second}"] = _ratio(first, second, steps, budget)
     return ratios or None
+
+
+def _ratio(first: str, second: str, steps: dict[str, list[float | None]], budget: int) -> dict[str, Any]:
+    a, b = steps[first], steps[second]
+    if all(x is None for x in a) or all(x is None for x in b):
+        who = first if all(x is None for x in a) else second
+        return {"ratio": None, "note": f"{who} never reached good driving"}
+    never = {first: sum(x is None for x in a), second: sum(x is None for x in b)}
+    mean_a, mean_b = (float(np.mean([budget if x is None else x for x in runs])) for runs in (a, b))
+    bound = {(True, False): "at least", (False, True): "at most", (True, True): "neither"}.get(
+        (never[first] > 0, never[second] > 0)
+    )
+    entry: dict[str, Any] = {"ratio": mean_a / mean_b}
+    if bound is not None:
+        short = ", ".join(f"{m} {n} of {len(steps[m])}" for m, n in never.items() if n)
+        entry["bound"] = bound
+        entry["note"] = f"runs that never reached good driving count at the {budget:,}-step budget: {short}"
+    return entry
 
 
 def _fmt(stat: dict[str, Any] | None, digits: int = 1, scale: float = 1.0, *, missing: str = "n/a") -> str:
@@ -376,6 +430,26 @@ def _pct(stat: dict[str, Any] | None, digits: int) -> str:
     return "n/a" if stat is None else f"{_fmt(stat, digits, 100)}%"
 
 
+def terminal_summary(summary: dict[str, Any]) -> str:
+    """A few short lines for the terminal (the full table is table.md): per method, the runs that
+    reached good driving, the steps it took and the held-out lap time; then the ratios."""
+    lines = [
+        f"{summary['name']}: {summary['env']['id']}, {summary['budget_timesteps']} steps per run, "
+        f"{plural(summary['seeds'], 'seed')}; good driving within {100 * summary['tolerance']:.0f}% of "
+        f"{summary['reference']}'s lap time ({summary['reference_lap_time_s']:.2f} s)"
+    ]
+    width = max(len(m) for m in summary["methods"])
+    for method, e in summary["methods"].items():
+        lines.append(
+            f"  {method:<{width}}  good {e['reached_good']}/{e['runs']}, steps to good "
+            f"{_fmt(e['steps_to_good'], 0, missing='never')}, held-out lap {_fmt(e['final_lap_time_s'], 2)} s"
+        )
+    for key, r in (summary.get("steps_to_good_ratios") or {}).items():
+        text = "undefined" if r["ratio"] is None else f"{r.get('bound', '').replace('neither', '')} {r['ratio']:.1f}x"
+        lines.append(f"  steps to good driving, {key}: {text.strip()}")
+    return "\n".join(lines)
+
+
 def markdown_table(summary: dict[str, Any]) -> str:
     n = summary.get("final_episodes")
     laps = f"{n} held-out laps per run" if n else "held-out laps"
@@ -383,7 +457,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
     rules = any("violations_per_lap" in e for e in summary["methods"].values())  # pharos-street-v0
     without_violations = " or a traffic-rule violation" if rules else ""
     lines = [
-        f"Task {summary['env']['id']}, {summary['budget_timesteps']} real steps per run, {summary['seeds']} seeds. "
+        f"Task {summary['env']['id']}, {summary['budget_timesteps']} real steps per run, {plural(summary['seeds'], 'seed')}. "
         f"Final figures on {laps}{fixed}: reset seeds from each run's final_evaluation stream, never trained on "
         f"(lab/run/seeding.py). Good driving, per lap: completed without a collision{without_violations} within "
         f"{100 * summary['tolerance']:.0f}% of {summary['reference']}'s time on the same lap "
@@ -427,7 +501,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
                 f"| {_fmt(e.get('gap_collisions_per_lap'), 2)} | {_fmt(e.get('gap_filtered_per_lap'), 2)} "
                 f"| {_fmt(e.get('gap_laps_completed_share'), 0, 100)}% |"
             )
-    ratios = summary.get("dqn_to_icarus_steps_ratio")
+    ratios = summary.get("steps_to_good_ratios", summary.get("dqn_to_icarus_steps_ratio"))  # the older name
     if ratios:
         lines.append("")
         for key, r in ratios.items():

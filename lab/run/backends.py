@@ -29,6 +29,7 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from typing import Any
 
 from icarus_common.errors import UserError
@@ -73,29 +74,106 @@ def run_jobs(
     address: str | None = None,
 ) -> None:
     """Call ``fn(job)`` for every job on ``backend``; ``on_done(index, result, None)`` or
-    ``on_done(index, None, error_line)`` as each finishes. Never raises for a failing job."""
+    ``on_done(index, None, error_line)`` as each finishes. Never raises for a failing job.
+
+    SIGINT or SIGTERM (a KeyboardInterrupt here, for both) stops it: jobs that finished by then
+    are reported, the workers are stopped (none keeps training unrecorded), the jobs not started
+    are dropped, and the KeyboardInterrupt goes on to the caller. Worker processes also end when
+    this process dies (SIGKILL included: Linux's parent-death signal).
+    """
     check_backend(backend, address)
-    if backend == "ray":
-        _run_ray(fn, jobs, on_done, workers=workers, address=address)
-    elif workers == 1:
-        for index, job in enumerate(jobs):
-            try:
-                result = fn(job)
-            except Exception as error:
-                on_done(index, None, describe(error))
-            else:
-                on_done(index, result, None)
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(fn, job): index for index, job in enumerate(jobs)}
-            for future in as_completed(futures):
+    if not jobs:
+        return
+    with _sigterm_as_interrupt():
+        if backend == "ray":
+            _run_ray(fn, jobs, on_done, workers=workers, address=address)
+        elif workers == 1:
+            for index, job in enumerate(jobs):
                 try:
-                    result = future.result()
+                    result = fn(job)
                 except Exception as error:
-                    on_done(futures[future], None, describe(error))
+                    on_done(index, None, describe(error))
                 else:
-                    on_done(futures[future], result, None)
+                    on_done(index, result, None)
+        else:
+            _run_pool(fn, jobs, on_done, workers=min(workers, len(jobs)))
+
+
+def _run_pool(fn, jobs, on_done: Done, *, workers: int) -> None:
+    context = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_die_with_parent)
+    futures = {pool.submit(fn, job): index for index, job in enumerate(jobs)}
+    reported: set[int] = set()
+
+    def report(future) -> None:
+        index = futures[future]
+        reported.add(index)
+        try:
+            result = future.result()
+        except Exception as error:
+            on_done(index, None, describe(error))
+        else:
+            on_done(index, result, None)
+
+    try:
+        for future in as_completed(futures):
+            report(future)
+    except BaseException:
+        # Stop the workers first (their jobs would go on training unrecorded), then report what finished.
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            if process.is_alive():
+                process.terminate()
+        for process in processes:
+            process.join(30)
+        for future in list(futures):
+            if futures[future] not in reported and future.done() and not future.cancelled():
+                try:
+                    future.result(timeout=0)
+                except BaseException:
+                    continue
+                report(future)
+        raise
+    else:
+        pool.shutdown(wait=True)
+
+
+def _die_with_parent() -> None:
+    """In a worker: be killed when the sweep's process dies (Linux ``PR_SET_PDEATHSIG``), so a
+    SIGKILLed sweep leaves no worker training into its run folders."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() == 1:  # the parent died before the signal was armed
+        os._exit(1)
+
+
+@contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt in this (main) thread while the jobs run, as SIGINT does."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def init_ray(*, workers: int, address: str | None) -> None:
@@ -128,22 +206,30 @@ def _run_ray(fn, jobs, on_done: Done, *, workers: int, address: str | None) -> N
     pending: dict[Any, int] = {}
     queue = list(enumerate(jobs))
     queue.reverse()
-    while queue or pending:
-        while queue and len(pending) < workers:  # at most `workers` jobs in flight, as the process pool
-            index, job = queue.pop()
-            pending[remote.remote(job)] = index
-        ready, _ = ray.wait(list(pending), num_returns=1)
-        for ref in ready:
-            index = pending.pop(ref)
-            try:
-                result = ray.get(ref)
-            except ray.exceptions.RayTaskError as error:
-                cause = error.cause if isinstance(error.cause, BaseException) else error
-                on_done(index, None, describe(cause))
-            except ray.exceptions.RayError as error:  # worker died more than RAY_MAX_RETRIES times, node lost
-                on_done(index, None, f"{type(error).__name__}: {str(error).splitlines()[0]}")
-            else:
-                on_done(index, result, None)
+    try:
+        while queue or pending:
+            while queue and len(pending) < workers:  # at most `workers` jobs in flight, as the process pool
+                index, job = queue.pop()
+                pending[remote.remote(job)] = index
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                _report_ray(ray, ref, pending.pop(ref), on_done)
+    except BaseException:
+        for ref in pending:  # stop the tasks in flight: none goes on training unrecorded
+            ray.cancel(ref, force=True)
+        raise
+
+
+def _report_ray(ray, ref, index: int, on_done: Done) -> None:
+    try:
+        result = ray.get(ref)
+    except ray.exceptions.RayTaskError as error:
+        cause = error.cause if isinstance(error.cause, BaseException) else error
+        on_done(index, None, describe(cause))
+    except ray.exceptions.RayError as error:  # worker died more than RAY_MAX_RETRIES times, node lost
+        on_done(index, None, f"{type(error).__name__}: {str(error).splitlines()[0]}")
+    else:
+        on_done(index, result, None)
 
 
 def add_backend_arguments(parser) -> None:

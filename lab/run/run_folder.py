@@ -85,7 +85,9 @@ def check_file_path(path: str | os.PathLike, what: str) -> Path:
 def check_name_lengths(path: Path, what: str) -> None:
     long = [part for part in Path(path).parts if len(os.fsencode(part)) > NAME_MAX]
     if long:
-        raise UserError(f"{what}: the name {long[0][:40]}... is {len(os.fsencode(long[0]))} bytes long (at most {NAME_MAX})")
+        raise UserError(
+            f"{what}: the name {long[0][:40]}... is {len(os.fsencode(long[0]))} bytes long (at most {NAME_MAX})"
+        )
 
 
 def format_folder(template: str, *, name: str, seed: int) -> Path:
@@ -100,10 +102,14 @@ def format_folder(template: str, *, name: str, seed: int) -> Path:
         if field_name not in ("name", "seed") or spec or conversion:
             raise UserError(
                 f"output.folder {template!r}: only {{name}} and {{seed}} are filled in, got {{{field_name}"
-                + (f"!{conversion}" if conversion else "") + (f":{spec}" if spec else "") + "}"
+                + (f"!{conversion}" if conversion else "")
+                + (f":{spec}" if spec else "")
+                + "}"
             )
     if "{name}" in template and (name in (".", "..") or "/" in name or os.sep in name or "\0" in name):
-        raise UserError(f"name {name!r} is used in output.folder {template!r}: it must be a plain file name (no / or ..)")
+        raise UserError(
+            f"name {name!r} is used in output.folder {template!r}: it must be a plain file name (no / or ..)"
+        )
     folder = Path(template.format(name=name, seed=seed))
     if ".." in folder.parts:
         raise UserError(f"output.folder {template!r} gives {folder}, which climbs out with '..'")

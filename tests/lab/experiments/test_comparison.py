@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lab.cli import main
-from lab.experiments.comparison import _dqn_icarus_ratio, load_compare_config
+from lab.experiments.comparison import load_compare_config, steps_ratios
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -85,24 +85,27 @@ def test_compare_config_errors(tmp_path, capsys):
 
 def test_ratio_of_dqn_to_icarus_steps():
     steps = {"icarus": [1000.0, 3000.0], "dqn": [15000.0, 25000.0], "icarus_bias": [None, None]}
-    ratios = _dqn_icarus_ratio(steps, 30000)
+    ratios = steps_ratios(steps, [("dqn", "icarus"), ("dqn", "icarus_bias")], 30000)
     assert ratios["dqn/icarus"] == {"ratio": 10.0}  # 20,000 / 2,000
     assert (
         ratios["dqn/icarus_bias"]["ratio"] is None and "icarus_bias never reached" in ratios["dqn/icarus_bias"]["note"]
     )
 
 
+PAIR = [("dqn", "icarus")]
+
+
 def test_ratio_counts_runs_that_never_reached_at_the_budget():
     # one DQN run of two reached (18,000); the other counts at 20,000: (18,000 + 20,000) / 2 / 2,000
-    ratios = _dqn_icarus_ratio({"dqn": [18000.0, None], "icarus": [1000.0, 3000.0]}, 20000)
+    ratios = steps_ratios({"dqn": [18000.0, None], "icarus": [1000.0, 3000.0]}, PAIR, 20000)
     assert ratios["dqn/icarus"]["ratio"] == 9.5 and ratios["dqn/icarus"]["bound"] == "at least"
     assert ratios["dqn/icarus"]["note"] == (
         "runs that never reached good driving count at the 20,000-step budget: dqn 1 of 2"
     )
-    both = _dqn_icarus_ratio({"dqn": [18000.0, None], "icarus": [None, 4000.0]}, 20000)["dqn/icarus"]
+    both = steps_ratios({"dqn": [18000.0, None], "icarus": [None, 4000.0]}, PAIR, 20000)["dqn/icarus"]
     assert both["ratio"] == 19000 / 12000 and both["bound"] == "neither"
     assert both["note"].endswith("dqn 1 of 2, icarus 1 of 2")
-    only_icarus = _dqn_icarus_ratio({"dqn": [8000.0, 6000.0], "icarus": [None, 2000.0]}, 20000)["dqn/icarus"]
+    only_icarus = steps_ratios({"dqn": [8000.0, 6000.0], "icarus": [None, 2000.0]}, PAIR, 20000)["dqn/icarus"]
     assert only_icarus["bound"] == "at most" and only_icarus["ratio"] == 7000 / 11000
 
 

@@ -1,0 +1,144 @@
+"""Sweeps resume: a comparison killed with SIGINT, SIGTERM or SIGKILL, run again into the same --out,
+keeps the runs that finished, trains the others, stops its workers when told to, and ends with the
+numbers of a sweep that was never interrupted (the wall-clock columns of resumed runs aside)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from lab.cli import main
+from lab.run.run_folder import RunFolder
+
+ROOT = Path(__file__).resolve().parents[3]
+GATE_HOOK = Path(__file__).resolve().parent / "sweep_gate"
+
+TINY = f"""\
+name: tiny_resume
+env: {{id: pharos-accel-v0, config: {{}}}}
+budget_timesteps: 400
+seeds: 3
+evaluation_interval: 200
+final_episodes: 1
+workers: 2
+methods:
+  icarus:
+    experiment: {ROOT / "configs/accel.yaml"}
+  rule_based:
+    experiment: {ROOT / "configs/rule_based_accel.yaml"}
+"""
+TIMING = ("wall_time_s", "steps_per_s")
+
+
+def _config(tmp_path: Path) -> Path:
+    path = tmp_path / "compare.yaml"
+    path.write_text(TINY)
+    return path
+
+
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory):
+    """The same comparison, never interrupted."""
+    folder = tmp_path_factory.mktemp("clean")
+    assert main(["compare", str(_config(folder)), "--out", str(folder / "out")]) == 0
+    return folder / "out"
+
+
+def _recorded(out: Path) -> list[dict]:
+    try:
+        return json.loads((out / "sweep.json").read_text())
+    except (FileNotFoundError, ValueError):
+        return []
+
+
+def _interrupt(tmp_path: Path, kill_signal: int) -> tuple[Path, list[dict]]:
+    """Start the comparison with the gate, wait until seed 0 of icarus finished and two runs are
+    blocked half-way, send ``kill_signal``; the out folder and what sweep.json held."""
+    out, gate = tmp_path / "out", tmp_path / "gate"
+    gate.mkdir()
+    env = {
+        **os.environ,
+        "ICARUS_TEST_SWEEP_GATE": str(gate),
+        "PYTHONPATH": os.pathsep.join([str(GATE_HOOK), os.environ.get("PYTHONPATH", "")]),
+    }
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "lab.cli", "compare", str(_config(tmp_path)), "--out", str(out), "--no-progress"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 600  # a bound for a stuck test only: nothing below depends on speed
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(_recorded(out)) == 1 and len(list(gate.glob("blocked-*"))) == 2:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.stderr.read()
+    if kill_signal == signal.SIGINT:
+        os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C in a terminal: the whole process group
+    else:
+        os.kill(proc.pid, kill_signal)
+    _, err = proc.communicate(timeout=120)
+    recorded = _recorded(out)
+    if kill_signal == signal.SIGKILL:
+        assert proc.returncode == -signal.SIGKILL
+        for folder in (out / "runs").glob("*/seed_*"):  # the parent-death signal ends the workers
+            RunFolder(folder).lock(wait=True).release()
+    else:
+        assert proc.returncode == 130, err
+        assert "interrupted: 1 of 6 runs finished, recorded in" in err and err.rstrip().endswith("icarus: interrupted")
+        for folder in (out / "runs").glob("*/seed_*"):  # no worker is left training: every lock is free
+            RunFolder(folder).lock().release()
+    return out, recorded
+
+
+def _rows(out: Path) -> list[dict]:
+    with (out / "comparison.csv").open() as handle:
+        return [{k: v for k, v in row.items() if k not in TIMING} for row in csv.DictReader(handle)]
+
+
+def _methods(out: Path) -> dict:
+    summary = json.loads((out / "summary.json").read_text())
+    return {m: {k: v for k, v in e.items() if k not in TIMING} for m, e in summary["methods"].items()}, summary
+
+
+@pytest.mark.parametrize("kill_signal", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL], ids=["INT", "TERM", "KILL"])
+def test_a_killed_comparison_resumes_to_the_numbers_of_an_uninterrupted_one(tmp_path, clean, capsys, kill_signal):
+    out, recorded = _interrupt(tmp_path, kill_signal)
+    assert [(r["group"], r["seed"]) for r in recorded] == [("icarus", 0)]
+    assert recorded[0]["run_dir"] == "runs/icarus/seed_0"  # relative to the sweep folder
+    assert not (out / "runs" / "rule_based").exists()  # the jobs not started were not run by an orphan
+
+    assert main(["compare", str(_config(tmp_path)), "--out", str(out), "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    assert f"resuming the comparison in {out}: 1 of 6 runs already finished, 5 to run" in err
+    after = _recorded(out)
+    assert after[0] == recorded[0]  # the finished run kept as it was, its wall time too
+    assert len(after) == 6
+    assert _rows(out) == _rows(clean)
+    methods, summary = _methods(out)
+    clean_methods, clean_summary = _methods(clean)
+    assert methods == clean_methods
+    assert summary["rliable"] == clean_summary["rliable"]
+    # the runs that were resumed have no wall time of their own (their time is not the whole run's)
+    assert [r["wall_time_s"] is None for r in after] == [False, True, True, False, False, False]
+
+
+def test_a_finished_comparison_run_again_trains_nothing_and_gives_the_same_table(tmp_path, clean, capsys):
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(clean, out)
+    assert main(["compare", str(_config(tmp_path)), "--out", str(out), "--no-progress"]) == 0
+    assert "6 of 6 runs already finished, 0 to run" in capsys.readouterr().err
+    assert (out / "table.md").read_text() == (clean / "table.md").read_text()
+    assert _recorded(out) == _recorded(clean)
