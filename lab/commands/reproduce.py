@@ -5,16 +5,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lab.commands.compare import add_progress_arguments, check_counts
 from lab.run.backends import add_backend_arguments
 
 EXAMPLES = """\
 examples:
-  icarus reproduce                       # 12 runs per condition, like the paper
-  icarus reproduce --runs 30 --out results/reproduce/30
-  icarus reproduce --runs 30 --reanalyse results/reproduce/30 --out results/stretch-3500 \
+  icarus reproduce                       # 12 runs per condition, like the paper, into runs/reproduce/12
+  icarus reproduce --runs 30             # into runs/reproduce/30; run again to resume an interrupted one
+  icarus reproduce --runs 30 --reanalyse runs/reproduce/30 --out runs/stretch-3500 \
       --set settling.min_stretch_ft=3500
-  icarus reproduce --reanalyse results/reproduce/100 --sensitivity --out results/reproduce/100-sensitivity
+  icarus reproduce --reanalyse runs/reproduce/100 --sensitivity --out runs/reproduce/100-sensitivity
   icarus reproduce --ablation configs/ablations/reacceleration.yaml   # results/ablations/*
+
+An interrupted reproduction (Ctrl-C, SIGTERM, a lost machine) resumes when run again into the same
+--out: the finished runs are kept and the others trained.
 """
 
 #: the default config, shipped with the package (lab.run.shipped): found from any working directory
@@ -40,9 +44,7 @@ def add_parser(subparsers) -> None:
         help=f"reproduction config (default: the package's configs/{DEFAULT_CONFIG}, from any directory)",
     )
     parser.add_argument("--runs", type=int, help="runs per condition (default: the config's, 12)")
-    parser.add_argument(
-        "--out", type=Path, default=Path("results/reproduce/12"), help="output folder (default: %(default)s)"
-    )
+    parser.add_argument("--out", type=Path, help="output folder (default: runs/reproduce/<runs>; run again to resume)")
     parser.add_argument("--workers", type=int, help="processes (default: the config's, 2)")
     parser.add_argument(
         "--set",
@@ -59,6 +61,7 @@ def add_parser(subparsers) -> None:
         help="do not train: re-measure the runs of an earlier reproduction in DIR (e.g. with another "
         "--set settling.*) and write the analysis to --out",
     )
+    add_progress_arguments(parser)
     add_backend_arguments(parser)
     parser.add_argument(
         "--sensitivity",
@@ -82,11 +85,10 @@ def run(args: argparse.Namespace) -> int:
     from icarus_common.errors import UserError
     from lab.experiments.reproduction import load_reproduce_config, markdown_table, reproduce, sensitivity
     from lab.run.backends import check_backend
+    from lab.run.run_folder import check_file_path
+    from lab.run.sweep import show_progress
 
-    if args.runs is not None and args.runs < 1:
-        raise UserError(f"--runs must be at least 1, got {args.runs}")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    check_counts(args, ("runs", "workers"))
     if args.config is None:
         from lab.run.shipped import shipped_config
 
@@ -95,10 +97,13 @@ def run(args: argparse.Namespace) -> int:
         except FileNotFoundError as error:
             raise UserError(str(error)) from None
     check_backend(args.backend, args.address)
+    check_file_path(args.config, "--config")
     config, base = load_reproduce_config(args.config, args.overrides)
     updates = {k: v for k, v in {"runs": args.runs, "workers": args.workers}.items() if v is not None}
     config = config.model_copy(update=updates)
+    args.out = args.out or Path("runs") / "reproduce" / str(config.runs)
     if args.ablation is not None:
+        check_file_path(args.ablation, "--ablation")
         from icarus_common.errors import validate_model
         from lab.experiments.reproduction import AblationConfig, ablation
         from lab.run.yaml_io import load_yaml_file
@@ -114,7 +119,15 @@ def run(args: argparse.Namespace) -> int:
         print((args.out / "sensitivity.md").read_text(), end="")
         print(f"written to {args.out}: sensitivity.md, sensitivity.json ({len(document['rows'])} criteria)")
         return 0
-    summary = reproduce(config, base, args.out, reanalyse=args.reanalyse, backend=args.backend, address=args.address)
-    print(markdown_table(summary))
-    print(f"written to {args.out}: table.md, summary.json, settling.csv, {', '.join(summary['figures'])}")
+    summary = reproduce(
+        config,
+        base,
+        args.out,
+        reanalyse=args.reanalyse,
+        backend=args.backend,
+        address=args.address,
+        progress=show_progress(args.progress),
+    )
+    print("\n\n".join(markdown_table(summary).split("\n\n")[:3]))  # settling and reduction; the rest: the file
+    print(f"full table in {args.out / 'table.md'}; also summary.json, settling.csv, {', '.join(summary['figures'])}")
     return 0

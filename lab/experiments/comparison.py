@@ -178,7 +178,7 @@ def compare(
 def reanalyse(config: CompareConfig, source: Path, out: Path, *, log: Log = default_log) -> dict[str, Any]:
     """Re-measure a finished comparison in ``source`` (its sweep.json and each run's
     evaluations.npz, in ``source``; nothing is trained) and write the analysis to ``out``."""
-    check_sweep_folder(out, "comparison")
+    check_sweep_folder(out, "comparison", analysis=True)
     results = read_results(source)
     missing = [r.run_dir for r in results if not RunFolder(r.run_dir).evaluations.exists()]
     if missing:
@@ -457,7 +457,8 @@ def markdown_table(summary: dict[str, Any]) -> str:
     rules = any("violations_per_lap" in e for e in summary["methods"].values())  # pharos-street-v0
     without_violations = " or a traffic-rule violation" if rules else ""
     lines = [
-        f"Task {summary['env']['id']}, {summary['budget_timesteps']} real steps per run, {plural(summary['seeds'], 'seed')}. "
+        f"Task {summary['env']['id']}, {summary['budget_timesteps']} real steps per run, "
+        f"{plural(summary['seeds'], 'seed')}. "
         f"Final figures on {laps}{fixed}: reset seeds from each run's final_evaluation stream, never trained on "
         f"(lab/run/seeding.py). Good driving, per lap: completed without a collision{without_violations} within "
         f"{100 * summary['tolerance']:.0f}% of {summary['reference']}'s time on the same lap "

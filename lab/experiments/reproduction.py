@@ -37,7 +37,17 @@ from lab.measure.statistics import bootstrap_ci, paired_relative_reduction
 from lab.run import seeding
 from lab.run.experiment import StrictModel, apply_overrides, load_experiment_data, validate_experiment
 from lab.run.run_folder import RunFolder
-from lab.run.sweep import JobResult, Log, default_log, make_jobs, read_results, run_sweep, slug, write_outputs
+from lab.run.sweep import (
+    JobResult,
+    Log,
+    check_sweep_folder,
+    default_log,
+    make_jobs,
+    read_results,
+    run_sweep,
+    slug,
+    write_outputs,
+)
 from lab.run.trajectory_log import read_trajectory
 from lab.run.yaml_io import load_yaml_file
 
@@ -134,8 +144,10 @@ def reproduce(
     log: Log = default_log,
     backend: str = "process",
     address: str | None = None,
+    progress: bool = False,
 ) -> dict[str, Any]:
-    """Train every run into ``out/runs`` and analyse into ``out``. With ``reanalyse=DIR``, train
+    """Train every run into ``out/runs`` and analyse into ``out`` (a reproduction already in ``out``
+    is resumed: its finished runs are kept). With ``reanalyse=DIR``, train
     nothing: re-measure the runs of the sweep in ``DIR`` (for another settling criterion; the
     trajectories do not depend on it) and write the analysis to ``out``. ``DIR`` may hold more seeds
     than ``config.runs``: the first ``config.runs`` from ``first_seed`` are re-measured, which is
@@ -143,6 +155,7 @@ def reproduce(
     out = Path(out)
     experiments = condition_experiments(config, base)
     if reanalyse is not None:
+        check_sweep_folder(out, "reproduction", analysis=True)
         seeds = range(config.first_seed, config.first_seed + config.runs)
         # the first N seeds of a larger sweep are the N-run reproduction: runs do not depend on each other
         results = [r for r in read_results(reanalyse) if r.group in experiments and r.seed in seeds]
@@ -154,9 +167,17 @@ def reproduce(
             )
         return analyse(config, experiments, results, out)
     jobs = make_jobs(out, experiments, range(config.first_seed, config.first_seed + config.runs))
-    log(f"training {len(jobs)} runs ({config.runs} per condition) on {config.workers} workers")
+    workers = min(config.workers, len(jobs))
+    log(f"{len(jobs)} runs ({config.runs} per condition) on {workers} worker{'s' * (workers != 1)}")
     results = run_sweep(
-        jobs, out, workers=config.workers, what="reproduction", log=log, backend=backend, address=address
+        jobs,
+        out,
+        workers=config.workers,
+        what="reproduction",
+        log=log,
+        backend=backend,
+        address=address,
+        progress=progress,
     )
     return analyse(config, experiments, results, out)
 

@@ -154,13 +154,14 @@ def run_job(job: Job) -> JobResult:
     )
 
 
-def check_sweep_folder(out: Path, what: str) -> None:
+def check_sweep_folder(out: Path, what: str, *, analysis: bool = False) -> None:
     """A one-line UserError for an ``--out`` that cannot hold a sweep: a file, a dangling link, a
-    training run folder, or a folder with files that are not a sweep's (e.g. results without runs)."""
+    training run folder, or a folder with files that are not a sweep's (e.g. results without runs).
+    ``analysis``: ``out`` receives only an analysis (``--reanalyse``), which replaces an earlier one."""
     out = check_folder_path(out, "--out")
     if RunFolder(out).is_run():
         raise UserError(f"--out {out} is a training run folder (it has {RunFolder.CONFIG}): choose another folder")
-    if out.is_dir() and any(out.iterdir()) and not ((out / SWEEP_FILE).exists() or (out / RUNS_DIR).is_dir()):
+    if not analysis and out.is_dir() and any(out.iterdir()) and not ((out / SWEEP_FILE).exists() or (out / RUNS_DIR).is_dir()):
         raise UserError(f"--out {out} holds files that are not a {what}'s: choose another folder")
 
 

@@ -59,7 +59,20 @@ def test_tiny_compare_writes_table_csv_and_plot_with_a_row_per_method(tmp_path, 
         with np.load(Path(out / "runs" / row["method"] / f"seed_{row['seed']}" / "evaluations.npz")) as ev:
             assert ev["timesteps"].tolist() == [200, 400]
     assert (out / "learning_curves.png").stat().st_size > 10_000
-    assert "steps to good driving" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    # The terminal gets a short summary (a line per method); the full table is in table.md.
+    lines = captured.out.splitlines()
+    assert lines[0] == (
+        "tiny_compare: pharos-accel-v0, 400 steps per run, 2 seeds; good driving within 5% of "
+        "rule_based's lap time (56.00 s)"
+    )
+    assert lines[3].startswith("  rule_based  good 2/2, steps to good 200 [") and len(lines) == 5
+    assert lines[-1].startswith(f"full table in {out / 'table.md'}") and "| method |" not in captured.out
+    assert max(len(line) for line in lines[:-1]) < 120
+    assert (
+        "warning: 2 runs per method at the fewest: the 95% bootstrap intervals from fewer than 3 seeds are not "
+        "meaningful (use --seeds 3 or more for the table)"
+    ) in captured.err
 
 
 def test_compare_imposes_one_env_budget_and_schedule_on_every_method(tmp_path):

@@ -31,8 +31,11 @@ def test_tiny_reproduction_writes_table_csv_and_figures(tmp_path, capsys):
     assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "| without bias | " in printed and "| with bias vs without bias | " in printed
-    assert "| mean acceleration 0 → 60 ft/s, after the first reset (ft/s²) | " in printed
-    assert "| runs exceeding the limit by > 20 ft/s after settling | " in printed
+    assert f"full table in {out / 'table.md'}" in printed  # the terminal gets the settling and reduction tables
+    table = (out / "table.md").read_text()
+    assert "| mean acceleration 0 → 60 ft/s, after the first reset (ft/s²) | " in table
+    assert "| runs exceeding the limit by > 20 ft/s after settling | " in table
+    assert "section 3 measure" not in printed
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs_per_condition"] == 2 and summary["target_speed_ftps"] == 65.0
     rows = (out / "settling.csv").read_text().splitlines()
@@ -54,9 +57,13 @@ def test_tiny_reproduction_writes_table_csv_and_figures(tmp_path, capsys):
             assert int(trajectory[-1].split(",")[1]) == 2  # lap index of the last step: 3 laps
     assert (out / "figure4_without_bias.png").stat().st_size > 10_000
     assert (out / "figure5_with_bias.png").stat().st_size > 10_000
-    # A second reproduction into the same folder is refused; re-analysis works from it.
-    assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 2
-    assert "already holds a reproduction" in capsys.readouterr().err
+    # A second reproduction into the same folder resumes it: every run is there, nothing is trained,
+    # the table is the same; re-analysis works from it.
+    table = (out / "table.md").read_text()
+    capsys.readouterr()
+    assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 0
+    assert "resuming the reproduction in" in capsys.readouterr().err
+    assert (out / "table.md").read_text() == table
     again = tmp_path / "again"
     assert (
         main(
