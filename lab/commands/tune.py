@@ -5,15 +5,18 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lab.commands.compare import add_progress_arguments, check_counts
 from lab.run.backends import add_backend_arguments
 
 EXAMPLES = """\
 examples:
-  icarus tune configs/tune_icarus_accel.yaml --trials 12
-  icarus tune configs/tune_dqn_accel.yaml --trials 4 --out results/tune/dqn_accel   # 4 more, same study
+  icarus tune configs/tune_icarus_accel.yaml --trials 12     # into runs/tune/icarus_accel
+  icarus tune configs/tune_dqn_accel.yaml --trials 4 --out runs/tune/dqn_accel   # 4 more, same study
   icarus tune configs/tune_dqn_accel.yaml --workers 8 --backend ray --address auto \\
       --storage postgresql://user:pw@db-host/optuna
-  icarus train results/tune/dqn_accel/best.yaml
+  icarus train runs/tune/dqn_accel/best.yaml
+
+Each finished trial is one line; a failing trial is recorded as FAIL and the study goes on.
 """
 
 
@@ -35,28 +38,32 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--trials", type=int, help="trials to add to the study (default: the file's, 12)")
     parser.add_argument("--seeds", type=int, help="training runs per trial (default: the file's, 1)")
     parser.add_argument("--workers", type=int, help="trials at once (default: the file's, 1)")
-    parser.add_argument("--out", type=Path, help="output folder (default: results/tune/<name>)")
+    parser.add_argument("--out", type=Path, help="output folder (default: runs/tune/<name>; run again to add trials)")
     parser.add_argument(
         "--storage", metavar="URL", help="Optuna RDB URL of the study (default: sqlite:///DIR/study.db)"
     )
+    add_progress_arguments(parser)
     add_backend_arguments(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from icarus_common.errors import UserError
-    from lab.experiments.tuning import load_tune_spec, tune, tune_out
+    from lab.experiments.tuning import check_storage, load_tune_spec, tune, tune_out
     from lab.run.backends import check_backend
+    from lab.run.run_folder import check_file_path, check_folder_path
+    from lab.run.sweep import show_progress
 
-    for flag in ("trials", "seeds", "workers"):
-        value = getattr(args, flag)
-        if value is not None and value < 1:
-            raise UserError(f"--{flag} must be at least 1, got {value}")
+    check_counts(args, ("trials", "seeds", "workers"))
     check_backend(args.backend, args.address)
+    check_file_path(args.config, "CONFIG")
+    if args.out is not None:
+        check_folder_path(args.out, "--out")
+    if args.storage is not None:
+        check_storage(args.storage)
     updates = {k: getattr(args, k) for k in ("trials", "seeds", "workers", "storage") if getattr(args, k) is not None}
     spec = load_tune_spec(args.config, updates)
     out = args.out or tune_out(spec)
-    summary = tune(spec, out, backend=args.backend, address=args.address)
+    summary = tune(spec, out, backend=args.backend, address=args.address, progress=show_progress(args.progress))
     print(
         f"study {summary['study_name']!r}: {summary['trials']} trials {summary['states']}; best trial "
         f"{summary['best_trial']}, objective {summary['best_value']:.3f}, {summary['best_params']}"

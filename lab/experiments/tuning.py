@@ -34,7 +34,12 @@ command with the same ``--out`` adds ``--trials`` more trials to the same study 
 from everything seen so far); any Optuna RDB URL (``postgresql://...``) shares one study between
 machines. Parallel trials use Optuna's own distributed pattern: ``workers`` optimisation workers,
 each a job of :mod:`lab.run.backends` (processes or Ray tasks) running ``study.optimize`` against the
-shared storage. That pattern, rather than Ray Tune's ``OptunaSearch``, keeps one source of truth
+shared storage. The sampler's random state is reset before every trial from ``sampler_seed`` and
+the trial's number (which the storage hands out once), so workers, and several ``icarus tune``
+processes on one study, never repeat each other's draws. A trial that raises is recorded as FAIL
+and the worker goes on; a trial whose process was killed is marked FAIL by the next ``icarus tune``
+on the study (same host: its process is gone; another host: Optuna's heartbeat, ``GRACE_S``).
+That pattern, rather than Ray Tune's ``OptunaSearch``, keeps one source of truth
 (the storage) whatever the backend, resumes and shares studies across machines with no Ray-side
 state, and needs only Ray core, not ``ray[tune]`` and its dependencies.
 
@@ -47,7 +52,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import socket
+import sys
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -60,9 +69,12 @@ from icarus_common.atomic import atomic_write_csv, atomic_write_text
 from icarus_common.errors import ConfigError, UserError, validate_model
 from lab.run import seeding
 from lab.run.experiment import StrictModel, detached, load_experiment_data, validate_experiment
+from lab.run.run_folder import check_folder_path
 from lab.run.sweep import Log, default_log
 
 STUDY_FILE = "study.db"
+#: complete trials below which parameter importances are flagged as meaningless
+MIN_TRIALS_FOR_IMPORTANCES = 3
 TRIALS_DIR = "runs"  # results/*/runs/ is not committed (.gitignore)
 
 
@@ -108,11 +120,12 @@ class SearchRange(StrictModel):
             return trial.suggest_int(name, self.low, self.high, step=int(self.step or 1), log=self.log)
         return trial.suggest_float(name, float(self.low), float(self.high), step=self.step, log=self.log)
 
-    def example(self) -> Any:
-        """A value inside the range (to check the key is a real setting before any trial runs)."""
+    def examples(self) -> list[Any]:
+        """The values at the edges of the range, or every choice: each is checked against the
+        experiment's schema before any trial runs, so that no trial fails on a value of the range."""
         if self.choices is not None:
-            return self.choices[0]
-        return self.low
+            return list(self.choices)
+        return [self.low, self.high]
 
 
 class TuneSection(StrictModel):
@@ -126,7 +139,9 @@ class TuneSection(StrictModel):
     startup_trials: int = Field(
         10, ge=0, description="random trials before TPE models the results (TPESampler's n_startup_trials)"
     )
-    sampler_seed: int = Field(0, ge=0, description="seed of the sampler (each worker and each resume its own)")
+    sampler_seed: int = Field(
+        0, ge=0, description="seed of the sampler; each trial's draws are seeded from it and the trial's number"
+    )
     pruner: Literal["median", "none"] = Field("median", description="Optuna's MedianPruner, or no pruning")
     prune_startup_trials: int = Field(5, ge=0, description="trials before any is pruned (MedianPruner's 5)")
     prune_warmup_fraction: float = Field(
@@ -225,12 +240,15 @@ def load_tune_spec(path: Path, updates: dict[str, Any] | None = None) -> TuneSpe
             raise ConfigError(
                 "is not a hyperparameter (the study sets seeds, budget and folders)", key=f"search.{key}", source=source
             )
-        try:
-            validate_experiment(
-                set_path(data, key, spec.example()), source=f"{source} [search.{key}]", check_env=key.startswith("env.")
-            )
-        except (KeyError, IndexError, TypeError):
-            raise ConfigError("is not a key of the experiment", key=f"search.{key}", source=source) from None
+        for value in spec.examples():
+            try:
+                validate_experiment(
+                    set_path(data, key, value),
+                    source=f"{source} [search.{key} = {value!r}]",
+                    check_env=key.startswith("env."),
+                )
+            except (KeyError, IndexError, TypeError):
+                raise ConfigError("is not a key of the experiment", key=f"search.{key}", source=source) from None
     return TuneSpec(data, search, tune, source)
 
 
@@ -238,21 +256,84 @@ def default_storage(out: Path) -> str:
     return f"sqlite:///{(Path(out) / STUDY_FILE).resolve()}"
 
 
+#: seconds between a running trial's heartbeats, and after which a silent one is failed (another host's)
+HEARTBEAT_S, GRACE_S = 60, 300
+
+
 def _storage(url: str):
     import optuna
 
-    if url.startswith("sqlite"):
-        # Two workers writing one SQLite file wait for its lock instead of failing at once.
-        return optuna.storages.RDBStorage(url, engine_kwargs={"connect_args": {"timeout": 120}})
-    return url
+    engine = {"connect_args": {"timeout": 120}} if url.startswith("sqlite") else {}
+    warnings.filterwarnings("ignore", message=".*heartbeat_interval.*", category=optuna.exceptions.ExperimentalWarning)
+    # Two workers writing one SQLite file wait for its lock instead of failing at once; a trial whose
+    # process stopped sending heartbeats (killed on another host) is failed by the next trial to start.
+    return optuna.storages.RDBStorage(url, engine_kwargs=engine, heartbeat_interval=HEARTBEAT_S, grace_period=GRACE_S)
+
+
+def check_storage(url: str) -> None:
+    """A one-line UserError for a ``--storage`` that is no database URL Optuna can open."""
+    if not url.strip():
+        raise UserError("--storage is empty: give an RDB URL (sqlite:///PATH, postgresql://...) or leave it out")
+    try:
+        from sqlalchemy.engine import make_url
+
+        parsed = make_url(url)
+    except Exception as error:  # sqlalchemy's ArgumentError, ValueError
+        raise UserError(f"--storage {url!r} is not a database URL ({error})") from None
+    if parsed.get_backend_name() == "sqlite" and parsed.database not in (None, "", ":memory:"):
+        path = Path(parsed.database)
+        if path.is_dir():
+            raise UserError(f"--storage {url!r}: {path} is a folder, not a database file")
+        if not path.parent.is_dir():
+            raise UserError(f"--storage {url!r}: the folder {path.parent} does not exist")
 
 
 def _sampler(tune: TuneSection, seed: int):
     import optuna
 
     if tune.sampler == "random":
-        return optuna.samplers.RandomSampler(seed=seed)
-    return optuna.samplers.TPESampler(n_startup_trials=tune.startup_trials, seed=seed)
+        inner = optuna.samplers.RandomSampler(seed=seed)
+    else:
+        inner = optuna.samplers.TPESampler(n_startup_trials=tune.startup_trials, seed=seed)
+    return trial_seeded(inner, seed)
+
+
+def trial_seeded(inner, seed: int):
+    """``inner`` with its random state reset before each trial from ``(seed, trial number)``.
+
+    The storage hands out trial numbers, unique across every process of a study, so two workers
+    or two ``icarus tune`` processes sharing one study never draw the same random values, and a
+    trial's draws do not depend on which worker runs it (TPE's model still sees every finished trial).
+    """
+    import optuna
+
+    class TrialSeededSampler(optuna.samplers.BaseSampler):
+        def __init__(self) -> None:
+            self.inner, self.seed = inner, seed
+
+        def before_trial(self, study, trial) -> None:
+            state = int(np.random.SeedSequence([self.seed, trial.number]).generate_state(1)[0])
+            for sampler in (self.inner, getattr(self.inner, "_random_sampler", None)):
+                if sampler is not None and hasattr(sampler, "_rng"):
+                    sampler._rng.rng.seed(state)
+            self.inner.before_trial(study, trial)
+
+        def infer_relative_search_space(self, study, trial):
+            return self.inner.infer_relative_search_space(study, trial)
+
+        def sample_relative(self, study, trial, search_space):
+            return self.inner.sample_relative(study, trial, search_space)
+
+        def sample_independent(self, study, trial, param_name, param_distribution):
+            return self.inner.sample_independent(study, trial, param_name, param_distribution)
+
+        def after_trial(self, study, trial, state, values) -> None:
+            self.inner.after_trial(study, trial, state, values)
+
+        def reseed_rng(self) -> None:
+            self.inner.reseed_rng()
+
+    return TrialSeededSampler()
 
 
 def _pruner(tune: TuneSection, budget: int):
@@ -278,6 +359,18 @@ def open_study(spec: TuneSpec, storage: str, *, sampler_seed: int, create: bool 
     if create:
         return optuna.create_study(direction="minimize", load_if_exists=True, **kwargs)
     return optuna.load_study(**kwargs)
+
+
+def _create_study(spec: TuneSpec, storage: str):
+    """The study (created or resumed); a one-line UserError when the storage cannot be opened."""
+    check_storage(storage)
+    try:
+        return open_study(spec, storage, sampler_seed=spec.tune.sampler_seed, create=True)
+    except UserError:
+        raise
+    except Exception as error:  # sqlalchemy: driver not installed, not a database, no such host
+        line = str(error).splitlines()[0] if str(error) else type(error).__name__
+        raise UserError(f"--storage {storage!r}: cannot open the study's database: {line[:200]}") from None
 
 
 # --- one trial -----------------------------------------------------------------------------------
@@ -336,6 +429,7 @@ def run_trial(trial, spec: TuneSpec, out: Path) -> float:
     from lab.measure.evaluation import evaluate
     from lab.run.training import train
 
+    trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")  # a killed trial is failed later
     params = {key: rng.suggest(trial, key) for key, rng in spec.search.items()}
     data = spec.experiment
     for key, value in params.items():
@@ -392,12 +486,76 @@ class TuneWorker:
 
 
 def optimize_worker(worker: TuneWorker) -> int:
-    """Run the worker's trials against the shared storage; the number of trials it ran."""
+    """Run the worker's trials against the shared storage; the number of trials it ran.
+
+    A trial that raises is recorded as FAIL (its error in the trial's ``error`` attribute) and the
+    worker goes on with the next; each finished trial is one line on stderr.
+    """
+    import optuna
+
     warnings.filterwarnings("ignore", module="optuna")
+    optuna.logging.set_verbosity(optuna.logging.ERROR)  # the worker's own line per trial says it
     study = open_study(worker.spec, worker.storage, sampler_seed=worker.sampler_seed)
-    before = len(study.trials)
-    study.optimize(lambda trial: run_trial(trial, worker.spec, Path(worker.out)), n_trials=worker.trials)
-    return len(study.trials) - before
+    ran: list[int] = []
+
+    def objective(trial) -> float:
+        try:
+            return run_trial(trial, worker.spec, Path(worker.out))
+        except optuna.TrialPruned:
+            raise
+        except Exception as error:
+            from lab.run.backends import describe
+
+            trial.set_user_attr("error", describe(error))
+            raise
+
+    def finished(study, trial) -> None:
+        ran.append(trial.number)
+        default_log(trial_line(trial, worker.spec))
+
+    study.optimize(objective, n_trials=worker.trials, catch=(Exception,), callbacks=[finished])
+    return len(ran)
+
+
+def trial_line(trial, spec: TuneSpec) -> str:
+    """``  trial 3: COMPLETE 61.250 (agent.alpha=0.31, ...)``, or its error."""
+    params = ", ".join(f"{k}={_short(v)}" for k, v in trial.params.items())
+    if trial.state.name == "COMPLETE":
+        return f"  trial {trial.number}: COMPLETE, objective {trial.value:.3f} ({params})"
+    if trial.state.name == "FAIL":
+        return f"  trial {trial.number}: FAIL ({params}): {trial.user_attrs.get('error', 'no error recorded')}"
+    return f"  trial {trial.number}: {trial.state.name} at step {trial.last_step} ({params})"
+
+
+def _short(value: Any) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def fail_dead_trials(study) -> list[int]:
+    """Mark FAIL the RUNNING trials whose worker process (on this host) is gone: a killed trial
+    would stay RUNNING forever. Trials of other hosts are failed by the heartbeat (:data:`GRACE_S`)."""
+    import optuna
+
+    host = socket.gethostname()
+    failed = []
+    for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        worker_host, _, pid = str(trial.user_attrs.get("worker", "")).rpartition(":")
+        if worker_host != host or not pid.isdigit() or _alive(int(pid)):
+            continue
+        study._storage.set_trial_user_attr(trial._trial_id, "error", "its worker process ended mid-trial")
+        study._storage.set_trial_state_values(trial._trial_id, state=optuna.trial.TrialState.FAIL)
+        failed.append(trial.number)
+    return failed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def tune(
@@ -407,22 +565,29 @@ def tune(
     backend: str = "process",
     address: str | None = None,
     log: Log = default_log,
+    progress: bool = False,
 ) -> dict[str, Any]:
     """Add ``spec.tune.trials`` trials to the study (created or resumed) and write the outputs to ``out``."""
     from lab.run.backends import run_jobs
 
-    out = Path(out).resolve() if backend == "ray" else Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    storage = spec.tune.storage or default_storage(out)
-    study = open_study(spec, storage, sampler_seed=spec.tune.sampler_seed, create=True)
+    out = check_folder_path(out, "--out")
+    out = out.resolve() if backend == "ray" else out
+    storage = spec.tune.storage if spec.tune.storage is not None else default_storage(out)
+    _check_out_is_this_study(spec, out, storage)
+    if spec.tune.storage is not None:  # a storage of its own: opened before anything is made
+        study = _create_study(spec, storage)
+        out.mkdir(parents=True, exist_ok=True)
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        study = _create_study(spec, storage)
+    failed = fail_dead_trials(study)
+    if failed:
+        log(f"trials {', '.join(map(str, failed))} were killed mid-trial (their worker is gone): marked FAIL")
     done_before = len(study.trials)
     workers = min(spec.tune.workers, spec.tune.trials)
     shares = [spec.tune.trials // workers + (i < spec.tune.trials % workers) for i in range(workers)]
-    jobs = [
-        # Each worker, and each resumed run, its own sampler seed: no two draw the same values.
-        TuneWorker(spec, storage, str(out), n, spec.tune.sampler_seed + 1000 * done_before + i)
-        for i, n in enumerate(shares)
-    ]
+    # Every worker the same sampler seed: the draws are seeded per trial number (trial_seeded).
+    jobs = [TuneWorker(spec, storage, str(out), n, spec.tune.sampler_seed) for n in shares]
     log(
         f"study {spec.study_name!r} in {storage}: {done_before} trials so far, adding {spec.tune.trials} "
         f"({spec.tune.seeds} seed(s) x {spec.budget_steps} steps each) on {workers} worker(s), {backend} backend"
@@ -433,12 +598,13 @@ def tune(
         if error is not None:
             failures.append(f"worker {index}: {error}")
             log(f"  worker {index} failed: {error}")
-        else:
+        elif workers > 1:
             log(f"  worker {index} finished its {ran} trial(s)")
 
-    run_jobs(optimize_worker, jobs, finished, workers=workers, backend=backend, address=address)
+    with _trial_bar(study, done_before, spec.tune.trials, progress):
+        run_jobs(optimize_worker, jobs, finished, workers=workers, backend=backend, address=address)
     study = open_study(spec, storage, sampler_seed=spec.tune.sampler_seed)
-    summary = write_outputs(spec, study, out)
+    summary = write_outputs(spec, study, out, log=log)
     if failures:
         raise UserError(
             f"{len(failures)} tuning worker(s) failed ({'; '.join(failures)}); the finished trials are "
@@ -447,7 +613,63 @@ def tune(
     return summary
 
 
-def write_outputs(spec: TuneSpec, study, out: Path) -> dict[str, Any]:
+def _check_out_is_this_study(spec: TuneSpec, out: Path, storage: str) -> None:
+    """Refuse an ``--out`` that holds another study's trial folders (their numbers would collide)."""
+    from lab.run.run_folder import RunFolder
+
+    if RunFolder(out).is_run():
+        raise UserError(f"--out {out} is a training run folder: choose another folder for the study")
+    if not (out / TRIALS_DIR).is_dir() or not any((out / TRIALS_DIR).iterdir()):
+        return
+    import optuna
+
+    check_storage(storage)
+    try:
+        names = [s.study_name for s in optuna.study.get_all_study_summaries(_storage(storage))]
+    except Exception:  # an unreadable storage is reported by _create_study
+        return
+    if spec.study_name not in names:
+        raise UserError(
+            f"--out {out} holds the trials of another study ({out / TRIALS_DIR}; study "
+            f"{spec.study_name!r} is not in {storage}): choose another --out for a new study"
+        )
+
+
+@contextmanager
+def _trial_bar(study, done: int, trials: int, progress: bool):
+    """A tqdm bar with an ETA over the trials being added, updated from the storage (any worker's)."""
+    if not progress:
+        yield
+        return
+    import threading
+
+    from tqdm import tqdm
+
+    bar = tqdm(total=done + trials, initial=done, unit="trial", desc="trials", file=sys.stderr, dynamic_ncols=True)
+    stop = threading.Event()
+
+    def poll() -> None:
+        import optuna
+
+        finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED, optuna.trial.TrialState.FAIL)
+        while not stop.wait(2.0):
+            try:
+                count = len(study.get_trials(deepcopy=False, states=finished))
+            except Exception:  # a busy SQLite file: try again at the next tick
+                continue
+            bar.update(max(0, min(count, done + trials) - bar.n))
+
+    thread = threading.Thread(target=poll, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+        bar.close()
+
+
+def write_outputs(spec: TuneSpec, study, out: Path, *, log: Log = default_log) -> dict[str, Any]:
     """best.yaml, trials.csv, summary.json and the two figures, from the study as stored."""
     import optuna
 
@@ -495,6 +717,12 @@ def write_outputs(spec: TuneSpec, study, out: Path) -> dict[str, Any]:
     }
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     summary["figures"] = _plots(study, out)
+    if len(complete) < MIN_TRIALS_FOR_IMPORTANCES:
+        log(
+            f"warning: {len(complete)} complete trial(s): parameter importances from fewer than "
+            f"{MIN_TRIALS_FOR_IMPORTANCES} trials mean nothing"
+            + (" (param_importances.png drawn all the same)" if "param_importances.png" in summary["figures"] else "")
+        )
     return summary
 
 
@@ -531,4 +759,5 @@ def _plots(study, out: Path) -> list[str]:
 
 
 def tune_out(spec: TuneSpec) -> Path:
-    return Path("results") / "tune" / spec.study_name
+    """The default ``--out``: under runs/ like a training run (results/ holds committed studies)."""
+    return Path("runs") / "tune" / spec.study_name

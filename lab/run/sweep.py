@@ -161,7 +161,8 @@ def check_sweep_folder(out: Path, what: str, *, analysis: bool = False) -> None:
     out = check_folder_path(out, "--out")
     if RunFolder(out).is_run():
         raise UserError(f"--out {out} is a training run folder (it has {RunFolder.CONFIG}): choose another folder")
-    if not analysis and out.is_dir() and any(out.iterdir()) and not ((out / SWEEP_FILE).exists() or (out / RUNS_DIR).is_dir()):
+    is_sweep = (out / SWEEP_FILE).exists() or (out / RUNS_DIR).is_dir()
+    if not analysis and out.is_dir() and any(out.iterdir()) and not is_sweep:
         raise UserError(f"--out {out} holds files that are not a {what}'s: choose another folder")
 
 
