@@ -494,8 +494,8 @@ def optimize_worker(worker: TuneWorker) -> int:
     import optuna
 
     warnings.filterwarnings("ignore", module="optuna")
-    optuna.logging.set_verbosity(optuna.logging.ERROR)  # the worker's own line per trial says it
     study = open_study(worker.spec, worker.storage, sampler_seed=worker.sampler_seed)
+    optuna.logging.set_verbosity(optuna.logging.ERROR)  # the worker's own line per trial says what failed
     ran: list[int] = []
 
     def objective(trial) -> float:
