@@ -64,6 +64,10 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
+#: playback speeds a GIF can show: a 0.5 s decision lasts 10 ms at x50, and its delay field holds at most 655 s
+MIN_SPEED_UP, MAX_SPEED_UP = 0.01, 50.0
+
+
 def run(args: argparse.Namespace) -> int:
     from icarus_common.atomic import atomic_write_text
     from icarus_common.errors import UserError
@@ -71,8 +75,19 @@ def run(args: argparse.Namespace) -> int:
 
     if args.episodes < 1:
         raise UserError(f"--episodes must be at least 1, got {args.episodes}")
-    if not args.speed_up > 0:
-        raise UserError(f"--speed-up must be positive, got {args.speed_up}")
+    if not MIN_SPEED_UP <= args.speed_up <= MAX_SPEED_UP:  # NaN and inf too
+        raise UserError(
+            f"--speed-up must be between {MIN_SPEED_UP:g} and {MAX_SPEED_UP:g} (a GIF frame lasts 10 ms to 655 s), "
+            f"got {args.speed_up:g}"
+        )
+    from lab.run.run_folder import check_folder_path, check_output_file
+
+    if args.video is not None:
+        check_folder_path(args.video, "--video")
+    if args.out is not None:
+        check_output_file(args.out, "--out")
+    if args.seed is not None and args.seed < 0:
+        raise UserError(f"--seed must be 0 or more (gymnasium's reset seeds are non-negative), got {args.seed}")
     result = evaluate_target(
         args.target,
         episodes=args.episodes,

@@ -37,9 +37,11 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from icarus_common.errors import UserError
     from lab.measure.plots import plot_run_figures
-    from lab.run.run_folder import RunFolder
+    from lab.run.run_folder import RunFolder, check_folder_path, check_output_file
 
-    run = RunFolder(args.run)
+    run = RunFolder(check_folder_path(args.run, "RUN"))
+    if args.out is not None:
+        check_output_file(args.out, "--out")
     if not run.trajectory.is_file():
         raise UserError(f"{args.run} has no {run.TRAJECTORY}: not a run folder, or the run logged no step yet")
     if not run.is_run():

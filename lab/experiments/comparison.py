@@ -158,6 +158,7 @@ def compare(
     ``out``; a comparison already in ``out`` is resumed (its finished runs kept)."""
     seeds = range(config.first_seed, config.first_seed + config.seeds)
     jobs = make_jobs(out, methods, seeds, final_episodes=config.final_episodes, training_laps=True)
+    check_sweep_folder(out, "comparison")
     log(
         f"{len(jobs)} runs ({len(methods)} methods x {plural(config.seeds, 'seed')}, "
         f"{config.budget_timesteps} steps each) on {plural(min(config.workers, len(jobs)), 'worker')}"

@@ -167,6 +167,7 @@ def reproduce(
             )
         return analyse(config, experiments, results, out)
     jobs = make_jobs(out, experiments, range(config.first_seed, config.first_seed + config.runs))
+    check_sweep_folder(out, "reproduction")
     workers = min(config.workers, len(jobs))
     log(f"{len(jobs)} runs ({config.runs} per condition) on {workers} worker{'s' * (workers != 1)}")
     results = run_sweep(

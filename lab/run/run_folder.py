@@ -61,11 +61,10 @@ def check_folder_path(path: str | os.PathLike, what: str) -> Path:
     """A one-line UserError unless ``path`` can be (or is) a folder: not a file, not a dangling
     symbolic link, no name too long. ``what`` names the argument (``--out``)."""
     path = Path(path)
-    if path.is_symlink() and not path.exists():
-        raise UserError(f"{what} {path} is a symbolic link to {os.readlink(path)}, which does not exist")
+    check_name_lengths(path, what)
+    _refuse_dangling(path, what)
     if path.exists() and not path.is_dir():
         raise UserError(f"{what} {path} is a file, not a folder")
-    check_name_lengths(path, what)
     return path
 
 
@@ -73,13 +72,28 @@ def check_file_path(path: str | os.PathLike, what: str) -> Path:
     """A one-line UserError unless ``path`` is an existing file (not a folder, not a dangling link)."""
     path = Path(path)
     check_name_lengths(path, what)
-    if path.is_symlink() and not path.exists():
-        raise UserError(f"{what} {path} is a symbolic link to {os.readlink(path)}, which does not exist")
+    _refuse_dangling(path, what)
     if path.is_dir():
         raise UserError(f"{what} {path} is a folder, not a file")
     if not path.exists():
         raise UserError(f"{what} {path}: no such file")
     return path
+
+
+def check_output_file(path: str | os.PathLike, what: str) -> Path:
+    """A one-line UserError unless ``path`` can be written as a file: not a folder, not a dangling
+    symbolic link (the write would land wherever it points), no name too long."""
+    path = Path(path)
+    check_name_lengths(path, what)
+    _refuse_dangling(path, what)
+    if path.is_dir():
+        raise UserError(f"{what} {path} is a folder, not a file")
+    return path
+
+
+def _refuse_dangling(path: Path, what: str) -> None:
+    if path.is_symlink() and not path.exists():
+        raise UserError(f"{what} {path} is a symbolic link to {os.readlink(path)}, which does not exist")
 
 
 def check_name_lengths(path: Path, what: str) -> None:

@@ -135,7 +135,9 @@ def resume(
     :return: with ``complete=True`` and nothing changed when the run already has its final model
         and has reached the (new) budget.
     """
-    run = RunFolder(run_dir)
+    from lab.run.run_folder import check_folder_path
+
+    run = RunFolder(check_folder_path(run_dir, "--resume"))
     if not run.is_run():
         raise UserError(f"{run.path} is not a run folder (no {run.CONFIG})")
     with run.lock():
@@ -209,6 +211,16 @@ def _logged_progress(run: RunFolder) -> tuple[int, int]:
 
 
 def _run(config: ExperimentConfig, run: RunFolder, *, start, progress, extra_callbacks, stream) -> TrainResult:
+    try:
+        return _learn(config, run, start=start, progress=progress, extra_callbacks=extra_callbacks, stream=stream)
+    except ConnectionError as error:  # a remote env's server stopped or went away (RemoteConnectionError)
+        raise UserError(
+            f"the env connection was lost ({error}); the run is kept up to its last checkpoint: continue it with "
+            f"'icarus train --resume {run.path}' (with --set env.kwargs.address=HOST:PORT if the server moved)"
+        ) from None
+
+
+def _learn(config: ExperimentConfig, run: RunFolder, *, start, progress, extra_callbacks, stream) -> TrainResult:
     stream = stream or sys.stderr
     algorithm = config.algorithm
     found, state = start if start is not None else (None, TrajectoryState())
