@@ -4,7 +4,6 @@ damaged logs as one-line errors, and a job retried into a killed attempt's folde
 
 from __future__ import annotations
 
-import os
 import zipfile
 from pathlib import Path
 

@@ -19,7 +19,7 @@ from lab.cli import main
 from lab.run.run_folder import RunFolder
 
 ROOT = Path(__file__).resolve().parents[3]
-GATE_HOOK = Path(__file__).resolve().parent / "sweep_gate"
+GATE_HOOK = Path(__file__).resolve().parent / "gates"
 
 TINY = f"""\
 name: tiny_resume
@@ -138,7 +138,9 @@ def test_a_finished_comparison_run_again_trains_nothing_and_gives_the_same_table
 
     out = tmp_path / "copy"
     shutil.copytree(clean, out)
-    assert main(["compare", str(_config(tmp_path)), "--out", str(out), "--no-progress"]) == 0
-    assert "6 of 6 runs already finished, 0 to run" in capsys.readouterr().err
+    assert main(["compare", str(_config(tmp_path)), "--out", str(out), "--no-progress", "--workers", "100000"]) == 0
+    err = capsys.readouterr().err
+    assert "6 runs (2 methods x 3 seeds, 400 steps each) on 6 workers" in err  # no more workers than runs
+    assert "6 of 6 runs already finished, 0 to run" in err
     assert (out / "table.md").read_text() == (clean / "table.md").read_text()
     assert _recorded(out) == _recorded(clean)

@@ -101,17 +101,29 @@ def test_existing_run_folder_is_not_overwritten(tmp_path, capsys):
 def test_a_killed_run_resumes_with_the_step_count_and_without_losing_lines(tmp_path, kill_signal):
     steps = 30_000
     path = config_file(tmp_path, steps=steps, eval_interval=0, checkpoint=1000)
-    run = tmp_path / "run"
+    run, gate = tmp_path / "run", tmp_path / "gate"
+    gate.mkdir()
+    # The training waits after its second checkpoint until the signal (tests/lab/run/gates): the kill
+    # lands mid-run however loaded the machine is, never after the run has finished.
+    env = {
+        **os.environ,
+        "ICARUS_TEST_TRAIN_GATE": str(gate),
+        "PYTHONPATH": os.pathsep.join(
+            [str(Path(__file__).resolve().parent / "gates"), os.environ.get("PYTHONPATH", "")]
+        ),
+    }
     proc = subprocess.Popen(
         [sys.executable, "-m", "lab.cli", "train", str(path), "--out", str(run), "--no-progress"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
+        env=env,
     )
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and len(list((run / "checkpoints").glob("*.npz"))) < 2:
-        time.sleep(0.01)
+    deadline = time.monotonic() + 600  # a bound for a stuck test only
+    while time.monotonic() < deadline and proc.poll() is None and not list(gate.glob("blocked-*")):
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.stderr.read()
     os.kill(proc.pid, kill_signal)
-    proc.wait(timeout=20)
+    proc.wait(timeout=120)
     # SIGKILL ends the process at once; SIGINT is a KeyboardInterrupt: "interrupted", status 130.
     assert proc.returncode == (-signal.SIGKILL if kill_signal == signal.SIGKILL else 130), proc.stderr.read()
     before = read_trajectory(run)["step"]
