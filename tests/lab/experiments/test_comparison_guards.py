@@ -92,6 +92,8 @@ def test_the_default_out_is_under_runs_not_results(tmp_path, capsys, monkeypatch
     assert not any((tmp_path / "results" / "compare_accel").iterdir())
     out = capsys.readouterr().out
     assert f"full table in {Path('runs') / 'compare_accel' / 'table.md'}" in out
+    assert out.startswith("compare_accel: pharos-accel-v0, 200 steps per run, 1 seed; good driving")  # not "1 seeds"
+    assert "200 real steps per run, 1 seed. " in (tmp_path / "runs" / "compare_accel" / "table.md").read_text()
     # a partial sweep.json re-analyses with a warning: the table covers fewer runs than the config asks
     sweep = tmp_path / "runs" / "compare_accel" / "sweep.json"
     sweep.write_text(json.dumps(json.loads(sweep.read_text())[1:]))

@@ -228,3 +228,16 @@ def test_evaluate_refuses_a_negative_seed_and_unplayable_speed_ups(tmp_path, bas
         assert main(["evaluate", str(run), "--video", str(tmp_path / "v"), "--speed-up", value]) == 2
         assert _one_line(capsys).startswith("--speed-up must be between 0.01 and 50 (a GIF frame lasts 10 ms to 655 s)")
     assert not (tmp_path / "v").exists() and not (run / "evaluation.json").exists()
+
+
+def test_the_trajectory_log_does_not_import_the_run_folder():
+    """run_folder imports trajectory_log (the state after a cut); the reverse would be a cycle."""
+    import ast
+
+    import lab.run.trajectory_log as module
+
+    tree = ast.parse(Path(module.__file__).read_text())
+    imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)} | {
+        a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names
+    }
+    assert not {name for name in imported if name and name.startswith("lab.")}, imported

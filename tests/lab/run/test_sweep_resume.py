@@ -144,3 +144,58 @@ def test_a_finished_comparison_run_again_trains_nothing_and_gives_the_same_table
     assert "6 of 6 runs already finished, 0 to run" in err
     assert (out / "table.md").read_text() == (clean / "table.md").read_text()
     assert _recorded(out) == _recorded(clean)
+
+
+def test_the_progress_bar_counts_the_runs_and_is_off_on_a_pipe(tmp_path, clean, capsys):
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(clean, out)
+    assert main(["compare", str(_config(tmp_path)), "--out", str(out), "--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "runs: 100%" in err and "6/6" in err
+    assert main(["compare", str(_config(tmp_path)), "--out", str(out)]) == 0  # stderr is no terminal here
+    assert "runs: " not in capsys.readouterr().err
+
+
+REPRODUCE = f"""\
+experiment: {ROOT / "configs/accel.yaml"}
+runs: 3
+workers: 2
+plots_per_condition: 0
+overrides: [budget.laps=null, budget.timesteps=400]
+"""
+
+
+def test_a_reproduction_stopped_with_sigterm_resumes_to_the_numbers_of_an_uninterrupted_one(tmp_path, capsys):
+    config = tmp_path / "reproduce.yaml"
+    config.write_text(REPRODUCE)
+    assert main(["reproduce", "--config", str(config), "--out", str(tmp_path / "clean")]) == 0
+    out, gate = tmp_path / "out", tmp_path / "gate"
+    gate.mkdir()
+    env = {
+        **os.environ,
+        "ICARUS_TEST_SWEEP_GATE": str(gate),
+        "PYTHONPATH": os.pathsep.join([str(GATE_HOOK), os.environ.get("PYTHONPATH", "")]),
+    }
+    command = [sys.executable, "-m", "lab.cli", "reproduce", "--config", str(config), "--out", str(out)]
+    proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 600
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(_recorded(out)) == 1 and len(list(gate.glob("blocked-*"))) == 2:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.stderr.read()
+    proc.terminate()
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "interrupted: 1 of 6 runs finished" in err, err
+    capsys.readouterr()
+    assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 0
+    assert "1 of 6 runs already finished, 5 to run" in capsys.readouterr().err
+    clean, resumed = (json.loads((tmp_path / f / "summary.json").read_text()) for f in ("clean", "out"))
+    assert resumed["conditions"] == clean["conditions"] and resumed["reductions"] == clean["reductions"]
+    settling = []
+    for folder in (out, tmp_path / "clean"):
+        with (folder / "settling.csv").open() as handle:
+            settling.append([{k: v for k, v in row.items() if k != "run_dir"} for row in csv.DictReader(handle)])
+    assert settling[0] == settling[1] and len(settling[0]) == 6
