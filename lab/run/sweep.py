@@ -166,17 +166,19 @@ def check_sweep_folder(out: Path, what: str, *, analysis: bool = False) -> None:
         raise UserError(f"--out {out} holds files that are not a {what}'s: choose another folder")
 
 
-def _kept_results(jobs: list[Job], out: Path, what: str) -> dict[int, JobResult]:
+def _kept_results(jobs: list[Job], out: Path, what: str) -> tuple[dict[int, JobResult], list[JobResult]]:
     """The finished jobs a sweep already in ``out`` recorded (to resume it): the results in its
-    ``sweep.json`` whose run folder is there, with the same settings as the job's."""
+    ``sweep.json`` whose run folder is there, with the same settings as the job's; and the recorded
+    results of jobs this sweep does not have (more seeds, another method), kept in the file as they are."""
     path = out / SWEEP_FILE
     if not path.exists():
-        return {}
+        return {}, []
     recorded = {(r.group, r.seed): r for r in read_results(out, flag="--out")}
     index = {(job.group, job.seed): i for i, job in enumerate(jobs)}
-    kept = {}
+    kept, others = {}, []
     for key, result in recorded.items():
         if key not in index:
+            others.append(replace(result, run_dir=str(Path(result.run_dir).relative_to(out))))
             continue
         job = jobs[index[key]]
         run = RunFolder(out / job.run_dir)
@@ -193,7 +195,7 @@ def _kept_results(jobs: list[Job], out: Path, what: str) -> dict[int, JobResult]
                 f"{out} holds another {what}: {run.config} has other settings than {job.group} seed {job.seed} "
                 "here; choose another --out"
             )
-    return kept
+    return kept, others
 
 
 def _same_settings(run: RunFolder, job: Job) -> bool:
@@ -226,7 +228,7 @@ def run_sweep(
     """
     out = Path(out)
     check_sweep_folder(out, what)
-    kept = _kept_results(jobs, out, what)
+    kept, others = _kept_results(jobs, out, what)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[int, JobResult] = dict(kept)
     failures: list[str] = []
@@ -240,7 +242,7 @@ def run_sweep(
         job = jobs[todo[index]]
         if result is not None:
             results[todo[index]] = replace(result, run_dir=job.run_dir)  # relative to out, whatever the backend
-            write_results(out, [results[i] for i in sorted(results)])
+            write_results(out, [results[i] for i in sorted(results)] + others)
             if bar is not None:
                 bar.update(1)
             else:

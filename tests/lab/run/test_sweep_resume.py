@@ -199,3 +199,16 @@ def test_a_reproduction_stopped_with_sigterm_resumes_to_the_numbers_of_an_uninte
         with (folder / "settling.csv").open() as handle:
             settling.append([{k: v for k, v in row.items() if k != "run_dir"} for row in csv.DictReader(handle)])
     assert settling[0] == settling[1] and len(settling[0]) == 6
+
+
+def test_a_smaller_sweep_into_a_larger_ones_folder_keeps_the_other_records(tmp_path, clean, capsys):
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(clean, out)
+    assert main(["compare", str(_config(tmp_path)), "--out", str(out), "--seeds", "2", "--no-progress"]) == 0
+    assert "4 of 4 runs already finished, 0 to run" in capsys.readouterr().err
+    assert sorted((r["group"], r["seed"]) for r in _recorded(out)) == sorted(
+        (r["group"], r["seed"]) for r in _recorded(clean)
+    )  # the seed-2 runs stay recorded
+    assert {row["seed"] for row in _rows(out)} == {"0", "1"}
