@@ -54,6 +54,8 @@ from lab.run.yaml_io import load_yaml_file
 #: section 4: "In a total of 12 runs, the average distance travelled before settling at the
 #: optimal speed was 4897 feet. With bias from past experience, this distance ... dropped to 3436"
 PAPER_RUNS = 12
+#: runs per condition below which a 95% bootstrap interval is flagged as not meaningful
+MIN_RUNS_FOR_CI = 3
 PAPER_SETTLING_FT = {"without bias": 4897.0, "with bias": 3436.0}
 PAPER_REDUCTION = 1 - 3436.0 / 4897.0
 #: section 3: after a reset "the average acceleration is in the region of 15 ft/s^2"
@@ -165,7 +167,7 @@ def reproduce(
                 f"--reanalyse: {reanalyse} does not hold {config.runs} finished runs per condition "
                 + (f"({len(missing)} missing, e.g. {missing[0]})" if missing else f"({len(results)} runs)")
             )
-        return analyse(config, experiments, results, out)
+        return analyse(config, experiments, results, out, log=log)
     jobs = make_jobs(out, experiments, range(config.first_seed, config.first_seed + config.runs))
     check_sweep_folder(out, "reproduction")
     workers = min(config.workers, len(jobs))
@@ -180,7 +182,7 @@ def reproduce(
         address=address,
         progress=progress,
     )
-    return analyse(config, experiments, results, out)
+    return analyse(config, experiments, results, out, log=log)
 
 
 def _target_speed(data: dict[str, Any]) -> tuple[float, float, float]:
@@ -198,9 +200,19 @@ def _target_speed(data: dict[str, Any]) -> tuple[float, float, float]:
 
 
 def analyse(
-    config: ReproduceConfig, experiments: dict[str, dict[str, Any]], results: list[JobResult], out: Path
+    config: ReproduceConfig,
+    experiments: dict[str, dict[str, Any]],
+    results: list[JobResult],
+    out: Path,
+    *,
+    log: Log = default_log,
 ) -> dict[str, Any]:
     """Settling distances, the table, the figures; everything written to ``out``."""
+    if config.runs < MIN_RUNS_FOR_CI:
+        log(
+            f"warning: {config.runs} run(s) per condition: the 95% bootstrap intervals from fewer than "
+            f"{MIN_RUNS_FOR_CI} runs are not meaningful (use --runs {MIN_RUNS_FOR_CI} or more for the table)"
+        )
     criterion = SettlingCriterion(**config.settling.model_dump())
     limit, target, interval = _target_speed(next(iter(experiments.values())))
     rows = []

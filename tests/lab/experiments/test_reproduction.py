@@ -29,7 +29,11 @@ def test_tiny_reproduction_writes_table_csv_and_figures(tmp_path, capsys):
     )
     out = tmp_path / "out"
     assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 0
-    printed = capsys.readouterr().out
+    captured = capsys.readouterr()
+    printed = captured.out
+    assert (
+        "warning: 2 run(s) per condition: the 95% bootstrap intervals from fewer than 3 runs are not meaningful"
+    ) in captured.err
     assert "| without bias | " in printed and "| with bias vs without bias | " in printed
     assert f"full table in {out / 'table.md'}" in printed  # the terminal gets the settling and reduction tables
     table = (out / "table.md").read_text()
