@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_counts(args, ("seeds", "budget", "workers"))
     check_backend(args.backend, args.address)
-    check_file_path(args.config, "CONFIG")
+    check_file_path(args.config, "CONFIG", must_exist=False)
     config, methods = load_compare_config(args.config)
     updates = {"seeds": args.seeds, "workers": args.workers, "budget_timesteps": args.budget}
     config = config.model_copy(update={k: v for k, v in updates.items() if v is not None})

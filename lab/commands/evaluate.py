@@ -80,8 +80,10 @@ def run(args: argparse.Namespace) -> int:
             f"--speed-up must be between {MIN_SPEED_UP:g} and {MAX_SPEED_UP:g} (a GIF frame lasts 10 ms to 655 s), "
             f"got {args.speed_up:g}"
         )
-    from lab.run.run_folder import check_folder_path, check_output_file
+    from lab.run.run_folder import check_file_path, check_folder_path, check_output_file
 
+    if args.config is not None:
+        check_file_path(args.config, "--config")
     if args.video is not None:
         check_folder_path(args.video, "--video")
     if args.out is not None:

@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         except FileNotFoundError as error:
             raise UserError(str(error)) from None
     check_backend(args.backend, args.address)
-    check_file_path(args.config, "--config")
+    check_file_path(args.config, "--config", must_exist=False)
     config, base = load_reproduce_config(args.config, args.overrides)
     updates = {k: v for k, v in {"runs": args.runs, "workers": args.workers}.items() if v is not None}
     config = config.model_copy(update=updates)

@@ -72,6 +72,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         if args.config is None:
             raise UserError("train needs a CONFIG file (or --resume RUN)")
+        from lab.run.run_folder import check_file_path
+
+        check_file_path(args.config, "CONFIG", must_exist=False)
         overrides = list(args.overrides)
         if args.seed is not None:
             overrides.append(f"seed={args.seed}")

@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_counts(args, ("trials", "seeds", "workers"))
     check_backend(args.backend, args.address)
-    check_file_path(args.config, "CONFIG")
+    check_file_path(args.config, "CONFIG", must_exist=False)
     if args.out is not None:
         check_folder_path(args.out, "--out")
     if args.storage is not None:

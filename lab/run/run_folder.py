@@ -68,14 +68,18 @@ def check_folder_path(path: str | os.PathLike, what: str) -> Path:
     return path
 
 
-def check_file_path(path: str | os.PathLike, what: str) -> Path:
-    """A one-line UserError unless ``path`` is an existing file (not a folder, not a dangling link)."""
+def check_file_path(path: str | os.PathLike, what: str, *, must_exist: bool = True) -> Path:
+    """A one-line UserError unless ``path`` is an existing file (not a folder, not a dangling link).
+
+    ``must_exist=False`` leaves a missing file to the loader (which may look the name up elsewhere,
+    e.g. among the shipped configs).
+    """
     path = Path(path)
     check_name_lengths(path, what)
     _refuse_dangling(path, what)
     if path.is_dir():
         raise UserError(f"{what} {path} is a folder, not a file")
-    if not path.exists():
+    if must_exist and not path.exists():
         raise UserError(f"{what} {path}: no such file")
     return path
 

@@ -108,11 +108,21 @@ def _run(command: list[str], path: Path, files: Path, tmp_path: Path) -> list[st
     return [part.replace("{}", str(path)).format(**names) if "{" in part else part for part in command]
 
 
-def _check(capsys, tmp_path: Path, argv: list[str], before: set[str]) -> None:
+#: what the line says, per kind of wrong path
+SAYS = {
+    "file": "{path} is a file, not a folder",
+    "folder": "{path} is a folder, not a file",
+    "dangling symlink": "{path} is a symbolic link to {target}, which does not exist",
+    "over-long name": "the name xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx... is 300 bytes long (at most 255)",
+}
+
+
+def _check(capsys, tmp_path: Path, argv: list[str], before: set[str], kind: str, path: Path) -> None:
     assert main(argv) == 2, argv
     err = capsys.readouterr().err
     assert err.startswith("icarus: error: ") and err.count("\n") == 1, err
     assert "Traceback" not in err
+    assert SAYS[kind].format(path=path, target=tmp_path / "nowhere") in err, err
     assert {p.name for p in tmp_path.iterdir()} == before, "something was written"
 
 
@@ -121,23 +131,12 @@ def _check(capsys, tmp_path: Path, argv: list[str], before: set[str]) -> None:
 def test_a_folder_argument_given_the_wrong_thing_is_one_line(tmp_path, capsys, files, argument, command, kind):
     path = _wrong(tmp_path, kind)
     before = {p.name for p in tmp_path.iterdir()}
-    _check(capsys, tmp_path, _run(command, path, files, tmp_path), before)
+    _check(capsys, tmp_path, _run(command, path, files, tmp_path), before, kind, path)
 
 
 @pytest.mark.parametrize("kind", ["folder", "dangling symlink", "over-long name"])
 @pytest.mark.parametrize(("argument", "command"), FILE_ARGUMENTS, ids=[a for a, _ in FILE_ARGUMENTS])
 def test_a_file_argument_given_the_wrong_thing_is_one_line(tmp_path, capsys, files, argument, command, kind):
-    if argument in ("evaluate --out", "plot --out") and kind == "folder":
-        pytest.skip("an output file in an existing folder is what these take; a folder itself is tested below")
     path = _wrong(tmp_path, kind)
     before = {p.name for p in tmp_path.iterdir()}
-    _check(capsys, tmp_path, _run(command, path, files, tmp_path), before)
-
-
-@pytest.mark.parametrize(
-    "command", [["evaluate", "{run}", "--episodes", "1", "--no-gap", "--out", "{}"], ["plot", "{run}", "--out", "{}"]]
-)
-def test_an_output_file_that_is_a_folder_is_one_line(tmp_path, capsys, files, command):
-    path = _wrong(tmp_path, "folder")
-    before = {p.name for p in tmp_path.iterdir()}
-    _check(capsys, tmp_path, _run(command, path, files, tmp_path), before)
+    _check(capsys, tmp_path, _run(command, path, files, tmp_path), before, kind, path)
