@@ -15,7 +15,7 @@ examples:
   icarus reproduce --runs 30 --reanalyse runs/reproduce/30 --out runs/stretch-3500 \
       --set settling.min_stretch_ft=3500
   icarus reproduce --reanalyse runs/reproduce/100 --sensitivity --out runs/reproduce/100-sensitivity
-  icarus reproduce --ablation configs/ablations/reacceleration.yaml   # results/ablations/*
+  icarus reproduce --ablation configs/ablations/reacceleration.yaml   # runs/ablations/*
 
 An interrupted reproduction (Ctrl-C, SIGTERM, a lost machine) resumes when run again into the same
 --out: the finished runs are kept and the others trained.
@@ -74,9 +74,9 @@ def add_parser(subparsers) -> None:
         type=Path,
         metavar="FILE",
         help="an ablation file (rows of overrides, configs/ablations/): train each row into "
-        "results/ablations/<row> (re-measure it if it already holds runs) and write "
-        "results/ablations/reacceleration/table.md, the baseline row from --reanalyse "
-        "(default results/reproduce/100)",
+        "ROOT/ablations/<row> (re-measure it if it already holds runs) and write "
+        "ROOT/ablations/reacceleration/table.md, the baseline row from --reanalyse "
+        "(default ROOT/reproduce/100); ROOT is --out, default runs",
     )
     parser.set_defaults(func=run)
 
@@ -101,17 +101,18 @@ def run(args: argparse.Namespace) -> int:
     config, base = load_reproduce_config(args.config, args.overrides)
     updates = {k: v for k, v in {"runs": args.runs, "workers": args.workers}.items() if v is not None}
     config = config.model_copy(update=updates)
-    args.out = args.out or Path("runs") / "reproduce" / str(config.runs)
     if args.ablation is not None:
         check_file_path(args.ablation, "--ablation")
         from icarus_common.errors import validate_model
         from lab.experiments.reproduction import AblationConfig, ablation
         from lab.run.yaml_io import load_yaml_file
 
+        root = args.out or Path("runs")  # results/ only when named: its rows keep no run folders
         rows = validate_model(AblationConfig, load_yaml_file(args.ablation), source=str(args.ablation))
-        ablation(config, base, rows, Path("results"), baseline=args.reanalyse or Path("results/reproduce/100"))
-        print((Path("results") / "ablations" / "reacceleration" / "table.md").read_text(), end="")
+        ablation(config, base, rows, root, baseline=args.reanalyse or root / "reproduce" / "100")
+        print((root / "ablations" / "reacceleration" / "table.md").read_text(), end="")
         return 0
+    args.out = args.out or Path("runs") / "reproduce" / str(config.runs)
     if args.sensitivity:
         if args.reanalyse is None:
             raise UserError("--sensitivity re-measures a finished reproduction: give --reanalyse DIR")

@@ -295,3 +295,16 @@ def test_figures_share_one_y_scale_and_draw_each_lap_climb():
     xs, ys = axes[1].get_lines()[1].get_data()
     assert list(xs[:3]) == [0.0, 0.5, 1.0] and list(ys[:3]) == [0.0, 20.0, 40.0]
     assert axes[0].get_legend() is not None and axes[1].get_legend() is not None
+
+
+def test_ablation_defaults_to_runs_not_the_committed_results(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    rows = tmp_path / "rows.yaml"
+    rows.write_text("runs: 2\nrows:\n  epsilon-0.2: [agent.epsilon=0.2]\n")
+    assert main(["reproduce", "--ablation", str(rows)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        err
+        == f"icarus: error: --reanalyse: {Path('runs/reproduce/100/sweep.json')} does not exist; run the sweep first\n"
+    )
+    assert not (tmp_path / "results").exists()
