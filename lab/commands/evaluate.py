@@ -68,10 +68,10 @@ def add_parser(subparsers) -> None:
 MIN_SPEED_UP, MAX_SPEED_UP = 0.01, 50.0
 
 
-def run(args: argparse.Namespace) -> int:
-    from icarus_common.atomic import atomic_write_text
+def check_arguments(args: argparse.Namespace) -> None:
+    """One line for a count, a playback speed, a seed or a path the command cannot use."""
     from icarus_common.errors import UserError
-    from lab.measure.evaluation import aggregate, evaluate_target, generalisation_gap, plot_traffic, traffic_summary
+    from lab.run.run_folder import check_file_path, check_folder_path, check_output_file
 
     if args.episodes < 1:
         raise UserError(f"--episodes must be at least 1, got {args.episodes}")
@@ -80,8 +80,6 @@ def run(args: argparse.Namespace) -> int:
             f"--speed-up must be between {MIN_SPEED_UP:g} and {MAX_SPEED_UP:g} (a GIF frame lasts 10 ms to 655 s), "
             f"got {args.speed_up:g}"
         )
-    from lab.run.run_folder import check_file_path, check_folder_path, check_output_file
-
     if args.config is not None:
         check_file_path(args.config, "--config")
     if args.video is not None:
@@ -90,6 +88,13 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.out, "--out")
     if args.seed is not None and args.seed < 0:
         raise UserError(f"--seed must be 0 or more (gymnasium's reset seeds are non-negative), got {args.seed}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from icarus_common.atomic import atomic_write_text
+    from lab.measure.evaluation import aggregate, evaluate_target, generalisation_gap, plot_traffic, traffic_summary
+
+    check_arguments(args)
     result = evaluate_target(
         args.target,
         episodes=args.episodes,

@@ -119,15 +119,8 @@ def _run_pool(fn, jobs, on_done: Done, *, workers: int) -> None:
         for future in as_completed(futures):
             report(future)
     except BaseException:
-        # Stop the workers first (their jobs would go on training unrecorded), then report what finished.
-        processes = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            if process.is_alive():
-                process.terminate()
-        for process in processes:
-            process.join(30)
-        for future in list(futures):
+        _stop(pool)  # first: their jobs would go on training unrecorded
+        for future in list(futures):  # then what finished meanwhile
             if futures[future] not in reported and future.done() and not future.cancelled():
                 try:
                     future.result(timeout=0)
@@ -137,6 +130,17 @@ def _run_pool(fn, jobs, on_done: Done, *, workers: int) -> None:
         raise
     else:
         pool.shutdown(wait=True)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Drop the jobs not started and terminate the pool's worker processes."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(30)
 
 
 def _die_with_parent() -> None:
