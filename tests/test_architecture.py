@@ -185,17 +185,9 @@ def import_cycles(graph: dict[str, set[str]]) -> set[frozenset[str]]:
 
 
 #: a cycle being broken elsewhere; strict, so the marker fails the day it is gone
-KNOWN_CYCLES = {frozenset({"lab.run.run_folder", "lab.run.trajectory_log"})}
-
-
 def test_no_module_imports_one_that_imports_it_back():
-    cycles = import_cycles(import_graph()) - KNOWN_CYCLES
+    cycles = import_cycles(import_graph())
     assert not cycles, sorted(sorted(pair) for pair in cycles)
-
-
-@pytest.mark.xfail(strict=True, reason="lab.run.run_folder <-> lab.run.trajectory_log: being broken on another branch")
-def test_the_run_folder_and_trajectory_log_cycle_is_broken():
-    assert not import_cycles(import_graph()) & KNOWN_CYCLES
 
 
 def test_the_cycle_check_can_fail(tmp_path):

@@ -37,13 +37,25 @@ from lab.measure.statistics import bootstrap_ci, paired_relative_reduction
 from lab.run import seeding
 from lab.run.experiment import StrictModel, apply_overrides, load_experiment_data, validate_experiment
 from lab.run.run_folder import RunFolder
-from lab.run.sweep import JobResult, Log, default_log, make_jobs, read_results, run_sweep, slug, write_outputs
+from lab.run.sweep import (
+    JobResult,
+    Log,
+    check_sweep_folder,
+    default_log,
+    make_jobs,
+    read_results,
+    run_sweep,
+    slug,
+    write_outputs,
+)
 from lab.run.trajectory_log import read_trajectory
 from lab.run.yaml_io import load_yaml_file
 
 #: section 4: "In a total of 12 runs, the average distance travelled before settling at the
 #: optimal speed was 4897 feet. With bias from past experience, this distance ... dropped to 3436"
 PAPER_RUNS = 12
+#: runs per condition below which a 95% bootstrap interval is flagged as not meaningful
+MIN_RUNS_FOR_CI = 3
 PAPER_SETTLING_FT = {"without bias": 4897.0, "with bias": 3436.0}
 PAPER_REDUCTION = 1 - 3436.0 / 4897.0
 #: section 3: after a reset "the average acceleration is in the region of 15 ft/s^2"
@@ -134,8 +146,10 @@ def reproduce(
     log: Log = default_log,
     backend: str = "process",
     address: str | None = None,
+    progress: bool = False,
 ) -> dict[str, Any]:
-    """Train every run into ``out/runs`` and analyse into ``out``. With ``reanalyse=DIR``, train
+    """Train every run into ``out/runs`` and analyse into ``out`` (a reproduction already in ``out``
+    is resumed: its finished runs are kept). With ``reanalyse=DIR``, train
     nothing: re-measure the runs of the sweep in ``DIR`` (for another settling criterion; the
     trajectories do not depend on it) and write the analysis to ``out``. ``DIR`` may hold more seeds
     than ``config.runs``: the first ``config.runs`` from ``first_seed`` are re-measured, which is
@@ -143,6 +157,7 @@ def reproduce(
     out = Path(out)
     experiments = condition_experiments(config, base)
     if reanalyse is not None:
+        check_sweep_folder(out, "reproduction", analysis=True)
         seeds = range(config.first_seed, config.first_seed + config.runs)
         # the first N seeds of a larger sweep are the N-run reproduction: runs do not depend on each other
         results = [r for r in read_results(reanalyse) if r.group in experiments and r.seed in seeds]
@@ -152,13 +167,22 @@ def reproduce(
                 f"--reanalyse: {reanalyse} does not hold {config.runs} finished runs per condition "
                 + (f"({len(missing)} missing, e.g. {missing[0]})" if missing else f"({len(results)} runs)")
             )
-        return analyse(config, experiments, results, out)
+        return analyse(config, experiments, results, out, log=log)
     jobs = make_jobs(out, experiments, range(config.first_seed, config.first_seed + config.runs))
-    log(f"training {len(jobs)} runs ({config.runs} per condition) on {config.workers} workers")
+    check_sweep_folder(out, "reproduction")
+    workers = min(config.workers, len(jobs))
+    log(f"{len(jobs)} runs ({config.runs} per condition) on {workers} worker{'s' * (workers != 1)}")
     results = run_sweep(
-        jobs, out, workers=config.workers, what="reproduction", log=log, backend=backend, address=address
+        jobs,
+        out,
+        workers=config.workers,
+        what="reproduction",
+        log=log,
+        backend=backend,
+        address=address,
+        progress=progress,
     )
-    return analyse(config, experiments, results, out)
+    return analyse(config, experiments, results, out, log=log)
 
 
 def _target_speed(data: dict[str, Any]) -> tuple[float, float, float]:
@@ -176,9 +200,19 @@ def _target_speed(data: dict[str, Any]) -> tuple[float, float, float]:
 
 
 def analyse(
-    config: ReproduceConfig, experiments: dict[str, dict[str, Any]], results: list[JobResult], out: Path
+    config: ReproduceConfig,
+    experiments: dict[str, dict[str, Any]],
+    results: list[JobResult],
+    out: Path,
+    *,
+    log: Log = default_log,
 ) -> dict[str, Any]:
     """Settling distances, the table, the figures; everything written to ``out``."""
+    if config.runs < MIN_RUNS_FOR_CI:
+        log(
+            f"warning: {config.runs} run(s) per condition: the 95% bootstrap intervals from fewer than "
+            f"{MIN_RUNS_FOR_CI} runs are not meaningful (use --runs {MIN_RUNS_FOR_CI} or more for the table)"
+        )
     criterion = SettlingCriterion(**config.settling.model_dump())
     limit, target, interval = _target_speed(next(iter(experiments.values())))
     rows = []

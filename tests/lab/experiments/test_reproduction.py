@@ -29,10 +29,17 @@ def test_tiny_reproduction_writes_table_csv_and_figures(tmp_path, capsys):
     )
     out = tmp_path / "out"
     assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 0
-    printed = capsys.readouterr().out
+    captured = capsys.readouterr()
+    printed = captured.out
+    assert (
+        "warning: 2 run(s) per condition: the 95% bootstrap intervals from fewer than 3 runs are not meaningful"
+    ) in captured.err
     assert "| without bias | " in printed and "| with bias vs without bias | " in printed
-    assert "| mean acceleration 0 → 60 ft/s, after the first reset (ft/s²) | " in printed
-    assert "| runs exceeding the limit by > 20 ft/s after settling | " in printed
+    assert f"full table in {out / 'table.md'}" in printed  # the terminal gets the settling and reduction tables
+    table = (out / "table.md").read_text()
+    assert "| mean acceleration 0 → 60 ft/s, after the first reset (ft/s²) | " in table
+    assert "| runs exceeding the limit by > 20 ft/s after settling | " in table
+    assert "section 3 measure" not in printed
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs_per_condition"] == 2 and summary["target_speed_ftps"] == 65.0
     rows = (out / "settling.csv").read_text().splitlines()
@@ -54,9 +61,13 @@ def test_tiny_reproduction_writes_table_csv_and_figures(tmp_path, capsys):
             assert int(trajectory[-1].split(",")[1]) == 2  # lap index of the last step: 3 laps
     assert (out / "figure4_without_bias.png").stat().st_size > 10_000
     assert (out / "figure5_with_bias.png").stat().st_size > 10_000
-    # A second reproduction into the same folder is refused; re-analysis works from it.
-    assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 2
-    assert "already holds a reproduction" in capsys.readouterr().err
+    # A second reproduction into the same folder resumes it: every run is there, nothing is trained,
+    # the table is the same; re-analysis works from it.
+    table = (out / "table.md").read_text()
+    capsys.readouterr()
+    assert main(["reproduce", "--config", str(config), "--out", str(out)]) == 0
+    assert "resuming the reproduction in" in capsys.readouterr().err
+    assert (out / "table.md").read_text() == table
     again = tmp_path / "again"
     assert (
         main(
@@ -284,3 +295,16 @@ def test_figures_share_one_y_scale_and_draw_each_lap_climb():
     xs, ys = axes[1].get_lines()[1].get_data()
     assert list(xs[:3]) == [0.0, 0.5, 1.0] and list(ys[:3]) == [0.0, 20.0, 40.0]
     assert axes[0].get_legend() is not None and axes[1].get_legend() is not None
+
+
+def test_ablation_defaults_to_runs_not_the_committed_results(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    rows = tmp_path / "rows.yaml"
+    rows.write_text("runs: 2\nrows:\n  epsilon-0.2: [agent.epsilon=0.2]\n")
+    assert main(["reproduce", "--ablation", str(rows)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        err
+        == f"icarus: error: --reanalyse: {Path('runs/reproduce/100/sweep.json')} does not exist; run the sweep first\n"
+    )
+    assert not (tmp_path / "results").exists()
