@@ -10,9 +10,9 @@ from __future__ import annotations
 import argparse
 import errno
 import importlib
+import os
 import sys
 from collections.abc import Sequence
-from pathlib import Path
 
 from icarus_common.errors import UserError
 
@@ -85,7 +85,7 @@ def _use_shipped_configs(args: argparse.Namespace) -> None:
 
     for name in CONFIG_ARGUMENTS:
         value = getattr(args, name, None)
-        if value is None or Path(value).exists():
+        if value is None or os.path.lexists(value):  # lexists: False, not an error, for an over-long name
             continue
         shipped = find_shipped(value)
         if shipped is not None:

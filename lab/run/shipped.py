@@ -11,6 +11,7 @@ without its suffix: ``accel``, ``accel.yaml``, ``tuned/icarus_accel``, ``configs
 from __future__ import annotations
 
 import difflib
+import os
 import shutil
 import sys
 import sysconfig
@@ -64,7 +65,7 @@ def find_shipped(name: str | Path) -> Path | None:
     for folder in config_dirs():
         for candidate in _candidates(str(name)):
             path = folder / candidate
-            if ".." not in PurePosixPath(candidate).parts and path.is_file():
+            if ".." not in PurePosixPath(candidate).parts and os.path.isfile(path):  # no OSError for long names
                 return path
     return None
 

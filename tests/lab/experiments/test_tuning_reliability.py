@@ -145,8 +145,7 @@ def test_a_search_range_is_checked_at_both_ends(tmp_path, capsys):
     assert main(["tune", str(path), "--out", str(tmp_path / "study")]) == 2
     err = capsys.readouterr().err
     assert err == (
-        f"icarus: error: {path} [search.agent.alpha = 50]: agent.alpha: Input should be less than or equal to 1 "
-        "(got 50)\n"
+        f"icarus: error: {path} [search.agent.alpha = 50]: agent.alpha must be in (0, 1], got 50\n"
     )
     path.write_text(TINY.replace("choices: [1, 5, 10, 50]", "choices: [1, 5, -3]"))
     assert main(["tune", str(path), "--out", str(tmp_path / "study")]) == 2

@@ -127,7 +127,7 @@ def test_cli_a_local_file_wins_over_a_shipped_name(tmp_path, monkeypatch, capsys
     monkeypatch.chdir(tmp_path)
     (tmp_path / "accel").mkdir()  # a folder named accel here: the argument is left alone
     assert main(["train", "accel", "--no-progress"]) == 2
-    assert capsys.readouterr().err == "icarus: error: accel: is a folder, not a config file\n"
+    assert capsys.readouterr().err == "icarus: error: CONFIG accel is a folder, not a file\n"
 
 
 @pytest.mark.slow
