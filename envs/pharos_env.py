@@ -294,12 +294,16 @@ class PharosEnv(AbstractEnv):
     def _simulate(self, action=None) -> None:
         """highway-env's frame loop; the command was already handed to the robot and persists."""
         frames, dt = self._frames_per_decision, self._frame_dt_s
-        for frame in range(frames):
-            self.road.act()
-            self.road.step(dt)
-            self.steps += 1
-            if frame < frames - 1:
-                self._automatic_rendering()
+        if self.viewer is None:  # no frame to render in between: the road may run them in one go
+            self.road.run_frames(frames, dt)
+            self.steps += frames
+        else:
+            for frame in range(frames):
+                self.road.act()
+                self.road.step(dt)
+                self.steps += 1
+                if frame < frames - 1:
+                    self._automatic_rendering()
         self.enable_auto_render = False
 
     @property

@@ -26,6 +26,8 @@ from highway_env.road.road import Road, RoadNetwork
 from highway_env.vehicle.kinematics import Vehicle
 from highway_env.vehicle.objects import RoadObject
 
+from envs.lane_keeping_frames import LaneKeepingFrames, lane_keeping_zombies
+
 
 class SegmentNetwork(RoadNetwork):
     """highway-env's straight road network (lanes "0" -> "1" along +x, 4 m apart from y = 0).
@@ -50,6 +52,11 @@ class SegmentNetwork(RoadNetwork):
                 ):
                     return ("0", "1", lane_id)
         return super().get_closest_lane_index(position, heading)
+
+
+_FRAMES_USE = ("act", "step", "_wrap", "_robot_collisions", "_build_lane_tables", "lanes_at", "lane_id_at")
+"""What ``LaneKeepingFrames`` does or calls in ``SegmentRoad``'s place: a subclass overriding any runs the
+frames by ``act`` / ``step``."""
 
 
 class SegmentRoad(Road):
@@ -85,8 +92,6 @@ class SegmentRoad(Road):
         + 1 m of its centre; lanes are 4 m apart, so one on its lane's centre line is on no other lane,
         and any other only on the closest lane or its two neighbours (each tested exactly)."""
         centres = self.lane_centres
-        half_width = self._on_lane_half_width
-        last = len(centres) - 1
         rows: list[list] = [[] for _ in centres]
         vehicles = self.vehicles
         if positions is None:
@@ -97,10 +102,8 @@ class SegmentRoad(Road):
             if centred[i]:
                 rows[own[i]].append((x, i, vehicles[i]))
                 continue
-            closest = self.lane_id_at(y)
-            for lane_id in range(max(closest - 1, 0), min(closest + 1, last) + 1):
-                if not abs(y - centres[lane_id]) > half_width:
-                    rows[lane_id].append((x, i, vehicles[i]))
+            for lane_id in self.lanes_at(y):
+                rows[lane_id].append((x, i, vehicles[i]))
         self._lane_tables = {}
         self._tied_lanes = set()
         for lane_id, lane_rows in enumerate(rows):
@@ -112,6 +115,18 @@ class SegmentRoad(Road):
         self._lane_rows = rows
         self._centred = centred
         self._tables_for = len(self.vehicles)
+
+    def lanes_at(self, y: float) -> list[int]:
+        """The lanes a vehicle at lateral position y is on (``AbstractLane.on_lane(margin=1)``): within half
+        a lane width + 1 m of the centre; lanes are 4 m apart, so only the closest lane or its neighbours."""
+        centres = self.lane_centres
+        half_width = self._on_lane_half_width
+        closest = self.lane_id_at(y)
+        return [
+            lane_id
+            for lane_id in range(max(closest - 1, 0), min(closest + 1, len(centres) - 1) + 1)
+            if not abs(y - centres[lane_id]) > half_width
+        ]
 
     def lane_id_at(self, y: float) -> int:
         """Closest lane to lateral position y; ties go to the lower id, as ``get_closest_lane_index``."""
@@ -252,6 +267,18 @@ class SegmentRoad(Road):
             self._robot_collisions(robot, dt, xs, ys)
         self._build_lane_tables(list(zip(xs, ys)))  # the next frame's (collisions move nothing)
 
+    def run_frames(self, frames: int, dt: float) -> None:
+        """``frames`` x (``act()``, ``step(dt)``), nothing in between: when every zombie keeps its lane, the
+        frames of ``envs.lane_keeping_frames`` (the same bits), the rest (or all) by ``act`` / ``step``."""
+        done = 0
+        if all(getattr(type(self), name) is getattr(SegmentRoad, name) for name in _FRAMES_USE):
+            zombies = lane_keeping_zombies(self)
+            if zombies is not None:
+                done = LaneKeepingFrames(self, zombies).run(frames, dt)
+        for _ in range(frames - done):
+            self.act()
+            self.step(dt)
+
     def _wrap(self, zombie) -> None:
         """Move a zombie that passed the end back to the start, far enough behind any vehicle in its lane
         (the robot included) that it can stop behind it with its maximum IDM braking."""
@@ -279,29 +306,43 @@ class SegmentRoad(Road):
                     moved = True
         zombie.position[0] = new_x
 
-    def _robot_collisions(self, robot, dt: float, xs: list[float], ys: list[float]) -> None:
-        """highway-env's ``handle_collisions`` for robot/zombie pairs close enough to touch this frame
-        (``xs``, ``ys``: every vehicle's position now). Python floats: the same IEEE operations as on the
-        numpy scalars, without their overhead."""
+    def _collision_reach(self, robot, dt: float) -> tuple[float, float]:
+        """(reach, far) of ``_robot_collisions``: the robot's half diagonal plus its frame's travel [m], and
+        the |dx| beyond which no vehicle can touch it (dx * dx > r * r for every vehicle)."""
         vehicles = self.vehicles
         if self._diagonals_for != len(vehicles):
             self._max_diagonal = max(float(v.diagonal) for v in vehicles)
             self._diagonals_for = len(vehicles)
         reach = float(robot.diagonal) / 2 + robot.speed * dt
-        far = 2 * (reach + self._max_diagonal / 2)  # |dx| beyond: dx * dx > r * r for every vehicle
+        return reach, 2 * (reach + self._max_diagonal / 2)
+
+    def _robot_collisions(self, robot, dt: float, xs: list[float], ys: list[float], before=None, near=None) -> None:
+        """highway-env's ``handle_collisions`` for robot/zombie pairs close enough to touch this frame
+        (``xs``, ``ys``: every vehicle's position now), in the order of ``self.vehicles``. Python floats:
+        the same IEEE operations as on the numpy scalars, without their overhead. ``before(j)``, if
+        given, is called before vehicle j's state is read; ``near``, if given, are the indices (in
+        increasing order) of all vehicles within ``_collision_reach``'s far of the robot."""
+        vehicles = self.vehicles
+        reach, far = self._collision_reach(robot, dt)
         x, y = robot.position.tolist()
-        beside = _beside_test(robot, x, y, dt)
-        for j, ox in enumerate(xs):
-            dx = ox - x
-            if dx > far or dx < -far:
-                continue
+        if near is None:
+            near = [j for j, ox in enumerate(xs) if not (ox - x > far or ox - x < -far)]
+        beside = False  # not made yet
+        for j in near:
             other = vehicles[j]
             if other is robot:
                 continue
             r = reach + float(other.diagonal) / 2
-            dy = ys[j] - y
-            if dx * dx + dy * dy <= r * r and not (beside is not None and beside(other, ox, ys[j])):
-                robot.handle_collisions(other, dt)
+            ox, oy = xs[j], ys[j]
+            dx = ox - x
+            dy = oy - y
+            if dx * dx + dy * dy <= r * r:
+                if before is not None:
+                    before(j)
+                if beside is False:
+                    beside = _beside_test(robot, x, y, dt)
+                if not (beside is not None and beside(other, ox, oy)):
+                    robot.handle_collisions(other, dt)
 
 
 BESIDE_MARGIN_M = 1e-6
