@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_left
+from itertools import pairwise
 
 
 def lane_keeping_zombies(road) -> list[int] | None:
@@ -107,9 +108,9 @@ class LaneKeepingFrames:
         xs = self.xs
         ok = True
         for order in self.orders:
-            if any(not xs[a] < xs[b] for a, b in zip(order, order[1:])):
+            if any(not xs[a] < xs[b] for a, b in pairwise(order)):
                 order.sort(key=lambda i: (xs[i], i))
-                ok = ok and all(xs[a] < xs[b] for a, b in zip(order, order[1:]))
+                ok = ok and all(xs[a] < xs[b] for a, b in pairwise(order))
         return ok
 
     def _behind_robot(self) -> dict[int, int] | None:
@@ -118,9 +119,9 @@ class LaneKeepingFrames:
         shares an x with a zombie there (the lane tables would have a tie)."""
         road, xs = self.road, self.xs
         x, y = self.robot.position.tolist()
-        lane_id = self.robot.lane_index[2]
+        own = self.robot.lane_index[2]
         behind = {}
-        for lane_id in (lane_id,) if y == road.lane_centres[lane_id] else road.lanes_at(y):
+        for lane_id in (own,) if y == road.lane_centres[own] else road.lanes_at(y):
             order = self.orders[lane_id]
             k = bisect_left(order, x, key=xs.__getitem__)
             if k < len(order) and xs[order[k]] == x:
