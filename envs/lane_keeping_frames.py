@@ -19,74 +19,87 @@ from bisect import bisect_left
 from itertools import pairwise
 
 
-def lane_keeping_zombies(road) -> list[int] | None:
-    """Indices in ``road.vehicles`` of every vehicle but the robot, if each is a zombie that
-    ``SegmentRoad.act`` / ``step`` would do in batch all through a decision (a lane-keeping IDM zombie
-    on its lane's centre line, parallel to it, not crashed); None if any is not, or the road does
-    something these frames do not (a subclass, history, speed limits)."""
+def lane_keeping_frames(road) -> LaneKeepingFrames | None:
+    """The frames of ``road``'s next decision in lists, if every vehicle but the robot is a zombie that
+    ``SegmentRoad.act`` / ``step`` would do in batch all through it (a lane-keeping IDM zombie on its
+    lane's centre line, parallel to it, not crashed); None if any is not, or the road does something
+    these frames do not (history, speed limits)."""
     robot = road.robot
     if robot is None or road.record_history or any(lane.speed_limit is not None for lane in road.lanes):
         return None
-    centres = road.lane_centres
-    zombies = []
-    for i, v in enumerate(road.vehicles):
-        if v is robot:
-            continue
-        if not (
-            getattr(v, "batched_act", False)
-            and getattr(v, "batched_step", False)
-            and not v.crashed
-            and v.impact is None
-            and not v.enable_lane_change
-            and v.heading == 0.0
-            and v.lane_index == v.target_lane_index
-            and v.position[1] == centres[v.lane_index[2]]
-        ):
-            return None
-        zombies.append(i)
-    return zombies
+    frames = LaneKeepingFrames(road)
+    return frames if frames.zombies is not None else None
+
+
+def _idm_params(v) -> tuple:
+    """What ``SegmentRoad.act`` / ``step`` read of zombie ``v`` besides its state, in ``_lane_frame``'s order."""
+    target = v.target_speed
+    target = target if target > 1e-2 else -target if target < -1e-2 else 1e-2  # abs(utils.not_zero(target))
+    return (
+        target,
+        v.COMFORT_ACC_MAX,
+        v.DELTA,
+        v.DISTANCE_WANTED,
+        v.TIME_WANTED,
+        2 * v._sqrt_ab,
+        v.ACC_MAX,
+        v.MIN_SPEED,
+        v.MAX_SPEED,
+    )
 
 
 class LaneKeepingFrames:
-    """The zombies of ``road`` (``lane_keeping_zombies``) in lists, for frames of ``run``."""
+    """The zombies of ``road`` in lists, for frames of ``run``; ``zombies`` None if one is not for them."""
 
-    def __init__(self, road, zombies: list[int]) -> None:
+    def __init__(self, road) -> None:
         vehicles = road.vehicles
+        robot = road.robot
         self.road = road
-        self.robot = road.robot
-        self.robot_index = vehicles.index(road.robot)
-        self.zombies = zombies
-        positions = [v.position.tolist() for v in vehicles]
-        self.xs = [p[0] for p in positions]
-        self.ys = [p[1] for p in positions]
-        self.speeds = [v.speed for v in vehicles]
-        timers = [getattr(v, "timer", 0.0) for v in vehicles]
-        self.timer_types = [type(t) for t in timers]  # highway-env's are numpy floats: the same IEEE sums
-        self.timers = [float(t) for t in timers]
+        self.robot = robot
+        self.robot_index = vehicles.index(robot)
         self.acted = False
-        self.accelerations = [0.0] * len(vehicles)
-        self.headings = [v.heading for v in vehicles]
-        self.params: list[tuple | None] = [None] * len(vehicles)
+        self.clean = True  # every lane's zombies strictly sorted by x
+        centres = road.lane_centres
+        self.xs: list[float] = []
+        self.ys: list[float] = []
+        self.speeds: list[float] = []
+        self.timers: list[float] = []
+        self.timer_types: list[type] = []  # highway-env's timers are numpy floats: the same IEEE sums
+        self.params: list[tuple | None] = []
+        self.zombies: list[int] | None = []
         lanes: list[list[int]] = [[] for _ in road.lanes]
-        for i in zombies:
-            v = vehicles[i]
-            target = v.target_speed
-            # abs(utils.not_zero(target)), as SegmentRoad.act
-            target = target if target > 1e-2 else -target if target < -1e-2 else 1e-2
-            self.params[i] = (
-                target,
-                v.COMFORT_ACC_MAX,
-                v.DELTA,
-                v.DISTANCE_WANTED,
-                v.TIME_WANTED,
-                2 * v._sqrt_ab,
-                v.ACC_MAX,
-                v.MIN_SPEED,
-                v.MAX_SPEED,
-            )
-            lanes[v.lane_index[2]].append(i)
-        xs = self.xs
-        self.orders = [sorted(lane, key=lambda i: (xs[i], i)) for lane in lanes]
+        for i, v in enumerate(vehicles):
+            x, y = v.position.tolist()
+            self.xs.append(x)
+            self.ys.append(y)
+            if v is robot:
+                self.speeds.append(0.0)  # read from the robot when needed
+                self.timers.append(0.0)
+                self.timer_types.append(float)
+                self.params.append(None)
+                continue
+            lane_id = v.lane_index[2]
+            if not (
+                getattr(v, "batched_act", False)
+                and getattr(v, "batched_step", False)
+                and not v.crashed
+                and v.impact is None
+                and not v.enable_lane_change
+                and v.heading == 0.0
+                and v.lane_index == v.target_lane_index
+                and y == centres[lane_id]
+            ):
+                self.zombies = None
+                return
+            self.speeds.append(v.speed)
+            timer = v.timer
+            self.timers.append(float(timer))
+            self.timer_types.append(type(timer))
+            self.params.append(_idm_params(v))
+            self.zombies.append(i)
+            lanes[lane_id].append(i)
+        self.accelerations = [0.0] * len(vehicles)
+        self.orders = lanes
 
     def run(self, frames: int, dt: float) -> int:
         """Up to ``frames`` frames of (act, step); how many were done (the vehicles and the road's
@@ -111,44 +124,52 @@ class LaneKeepingFrames:
             if any(not xs[a] < xs[b] for a, b in pairwise(order)):
                 order.sort(key=lambda i: (xs[i], i))
                 ok = ok and all(xs[a] < xs[b] for a, b in pairwise(order))
+        self.clean = ok
         return ok
 
-    def _behind_robot(self) -> dict[int, int] | None:
-        """For each lane the robot is on (``SegmentRoad._build_lane_tables``' rule), the place in that
-        lane's order of the zombie just behind it (-1: none), whose front vehicle it is; None if it
-        shares an x with a zombie there (the lane tables would have a tie)."""
+    def _robot_places(self) -> dict[int, int] | None:
+        """For each lane the robot is on (``SegmentRoad._build_lane_tables``' rule), its place in that lane's
+        order by x; None if it shares an x with a zombie there (the lane tables would have a tie)."""
         road, xs = self.road, self.xs
         x, y = self.robot.position.tolist()
         own = self.robot.lane_index[2]
-        behind = {}
+        places = {}
         for lane_id in (own,) if y == road.lane_centres[own] else road.lanes_at(y):
             order = self.orders[lane_id]
             k = bisect_left(order, x, key=xs.__getitem__)
             if k < len(order) and xs[order[k]] == x:
                 return None
-            behind[lane_id] = k - 1
-        return behind
+            places[lane_id] = k
+        return places
 
     def _frame(self, dt: float) -> bool | None:
         """One frame: ``SegmentRoad.act`` then ``step``. True: the next frame is one for these lists too;
         False: it is not (equal x on a lane, a zombie hit); None: nothing done, this frame is not."""
-        behind = self._behind_robot()
-        if behind is None:
+        places = self._robot_places()
+        if places is None:
             return None
+        # in each of its lanes, the zombie just behind the robot (-1: none), whose front vehicle it is
+        behind = {lane_id: self.orders[lane_id][k - 1] if k else -1 for lane_id, k in places.items()}
         road, robot, r = self.road, self.robot, self.robot_index
         robot.act()
         self.acted = True
-        x0, _ = robot.position.tolist()
-        robot_front = (x0, robot.speed, robot.heading)  # as the zombies behind it see it (before its step)
+        # The robot as the zombie behind it sees it, before its step: x, and speed x cos(heading
+        # difference) (a zombie's heading is +-0, so the difference is the robot's heading, or +-0).
+        robot_x, _ = robot.position.tolist()
+        heading = robot.heading
+        robot_front = (robot_x, robot.speed * (1.0 if heading == 0.0 else math.cos(heading)))
         robot.step(dt)
         x, y = robot.position.tolist()
         self.xs[r] = x
         self.ys[r] = y
-        _, far = road._collision_reach(robot, dt)
+        reach, _ = road._collision_reach(robot, dt)
+        # every zombie that can touch the robot: |dx| <= its reach + a half diagonal (+ 1 m for rounding)
+        half = reach + road._max_diagonal / 2 + 1.0
+        window = (x - half, x + half)
         near: list[int] | None = []
         ordered = True
         for lane_id, order in enumerate(self.orders):
-            ordered = self._lane_frame(order, behind.get(lane_id, -2), robot_front, dt, x, far, near) and ordered
+            ordered = self._lane_frame(order, behind.get(lane_id, -1), robot_front, dt, window, near) and ordered
         if max(self.xs) > road.length:
             self._wrap()
             near = None  # positions moved: the collision test looks at every vehicle
@@ -156,34 +177,38 @@ class LaneKeepingFrames:
         hit = self._collisions(dt, near)
         return (ordered or self._ordered()) and not hit
 
-    def _lane_frame(self, order, robot_behind, robot_front, dt, robot_x, far, near) -> bool:
+    def _lane_frame(self, order, robot_behind, robot_front, dt, window, near) -> bool:
         """One lane's zombies, front to back: ``SegmentRoad.act``'s IDM (the front vehicle the next in the
-        lane, or the robot for the zombie at ``robot_behind``), then ``step``'s straight Euler step
-        (each zombie's front is done first, from the values it had before); zombies within ``far`` of
-        ``robot_x`` after the step go to ``near``. False if the lane's order changed."""
-        xs, speeds, timers, headings = self.xs, self.speeds, self.timers, self.headings
-        params, accelerations = self.params, self.accelerations
-        front = None
-        ahead_x = None  # the stepped x of the zombie ahead
+        lane, or the robot for zombie ``robot_behind``), then ``step``'s straight Euler step (a zombie's
+        front is done first, from the values it had before); zombies in ``window`` after the step go to
+        ``near``. False if the lane's order changed.
+
+        The front's speed is multiplied by cos of the heading difference as in ``SegmentRoad.act``: for a
+        zombie front both headings are +-0, the factor 1.0, and ``speed * 1.0`` is ``speed``; for the robot,
+        ``robot_front`` holds the product."""
+        xs, speeds, timers, params, accelerations = self.xs, self.speeds, self.timers, self.params, self.accelerations
+        low, high = window
+        front_x = None
+        front_speed = 0.0
+        ahead_x = math.inf  # the stepped x of the zombie ahead
         ordered = True
-        for k in range(len(order) - 1, -1, -1):
-            i = order[k]
+        for i in reversed(order):
             target, a_max, delta, distance_wanted, time_wanted, two_sqrt_ab, limit, min_speed, max_speed = params[i]
-            x, speed, heading = xs[i], speeds[i], headings[i]
+            x = xs[i]
+            speed = speeds[i]
             acceleration = a_max * (1.0 - ((0.0 if 0.0 > speed else speed) / target) ** delta)
-            if k == robot_behind:
-                front = robot_front
-            if front is not None:
-                front_x, front_speed, front_heading = front
+            if i == robot_behind:
+                front_x, front_speed = robot_front
+            if front_x is not None:
                 d = front_x - x
                 d = d if d > 1e-2 or d < -1e-2 else (1e-2 if d >= 0 else -1e-2)  # utils.not_zero
-                relative = front_heading - heading
-                dv = speed - front_speed * (1.0 if relative == 0.0 else math.cos(relative))  # cos(+-0) = 1
+                dv = speed - front_speed
                 gap = distance_wanted + speed * time_wanted + speed * dv / two_sqrt_ab
                 acceleration -= a_max * (gap / d) ** 2
             acceleration = -limit if acceleration < -limit else limit if acceleration > limit else acceleration
             accelerations[i] = acceleration
-            front = (x, speed, heading)
+            front_x = x
+            front_speed = speed
             timers[i] += dt
             if not min_speed <= speed <= max_speed:  # segment_road.speed_bounded
                 if speed > max_speed:
@@ -193,10 +218,9 @@ class LaneKeepingFrames:
             x += speed * dt
             xs[i] = x
             speeds[i] = speed + acceleration * dt
-            dx = x - robot_x
-            if not (dx > far or dx < -far):
+            if low < x < high:
                 near.append(i)
-            if ahead_x is not None and not x < ahead_x:
+            if not x < ahead_x:
                 ordered = False
             ahead_x = x
         return ordered
@@ -244,4 +268,22 @@ class LaneKeepingFrames:
                 action = v.action
                 action["steering"] = 0.0
                 action["acceleration"] = accelerations[i]
-        self.road._build_lane_tables(list(zip(xs, self.ys)))
+        self._lane_tables()
+
+    def _lane_tables(self) -> None:
+        """The road's lane tables of the vehicles' positions now: from the lanes' orders and the robot's
+        places (what ``_build_lane_tables`` sorts its way to), or by it if two share an x."""
+        road, vehicles, xs = self.road, self.road.vehicles, self.xs
+        places = self._robot_places() if self.clean else None
+        if places is None:
+            road._build_lane_tables(list(zip(xs, self.ys)))
+            return
+        r = self.robot_index
+        rows = []
+        for lane_id, order in enumerate(self.orders):
+            k = places.get(lane_id)
+            sequence = order if k is None else [*order[:k], r, *order[k:]]
+            rows.append([(xs[i], i, vehicles[i]) for i in sequence])
+        centred = [True] * len(vehicles)
+        centred[r] = self.ys[r] == road.lane_centres[self.robot.lane_index[2]]
+        road._set_lane_tables(rows, centred, tied=set())

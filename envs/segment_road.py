@@ -26,7 +26,7 @@ from highway_env.road.road import Road, RoadNetwork
 from highway_env.vehicle.kinematics import Vehicle
 from highway_env.vehicle.objects import RoadObject
 
-from envs.lane_keeping_frames import LaneKeepingFrames, lane_keeping_zombies
+from envs.lane_keeping_frames import lane_keeping_frames
 
 
 class SegmentNetwork(RoadNetwork):
@@ -54,7 +54,17 @@ class SegmentNetwork(RoadNetwork):
         return super().get_closest_lane_index(position, heading)
 
 
-_FRAMES_USE = ("act", "step", "_wrap", "_robot_collisions", "_build_lane_tables", "lanes_at", "lane_id_at")
+_FRAMES_USE = (
+    "act",
+    "step",
+    "_wrap",
+    "_robot_collisions",
+    "_collision_reach",
+    "_build_lane_tables",
+    "_set_lane_tables",
+    "lanes_at",
+    "lane_id_at",
+)
 """What ``LaneKeepingFrames`` does or calls in ``SegmentRoad``'s place: a subclass overriding any runs the
 frames by ``act`` / ``step``."""
 
@@ -104,14 +114,20 @@ class SegmentRoad(Road):
                 continue
             for lane_id in self.lanes_at(y):
                 rows[lane_id].append((x, i, vehicles[i]))
-        self._lane_tables = {}
-        self._tied_lanes = set()
-        for lane_id, lane_rows in enumerate(rows):
+        for lane_rows in rows:
             lane_rows.sort()
+        self._set_lane_tables(rows, centred)
+
+    def _set_lane_tables(self, rows: list[list], centred: list[bool], tied: set[int] | None = None) -> None:
+        """The frame's lane tables from each lane's (x, index, vehicle) rows, sorted, and whether each vehicle
+        is on its lane's centre line; ``tied``: the lanes with two equal x, if known."""
+        self._lane_tables = {}
+        for lane_id, lane_rows in enumerate(rows):
             xs, _, vs = zip(*lane_rows) if lane_rows else ((), (), ())
             self._lane_tables[lane_id] = (xs, vs)
-            if len(set(xs)) < len(xs):
-                self._tied_lanes.add(lane_id)
+        if tied is None:
+            tied = {lane_id for lane_id, (xs, _) in self._lane_tables.items() if len(set(xs)) < len(xs)}
+        self._tied_lanes = tied
         self._lane_rows = rows
         self._centred = centred
         self._tables_for = len(self.vehicles)
@@ -272,9 +288,9 @@ class SegmentRoad(Road):
         frames of ``envs.lane_keeping_frames`` (the same bits), the rest (or all) by ``act`` / ``step``."""
         done = 0
         if all(getattr(type(self), name) is getattr(SegmentRoad, name) for name in _FRAMES_USE):
-            zombies = lane_keeping_zombies(self)
-            if zombies is not None:
-                done = LaneKeepingFrames(self, zombies).run(frames, dt)
+            lists = lane_keeping_frames(self)
+            if lists is not None:
+                done = lists.run(frames, dt)
         for _ in range(frames - done):
             self.act()
             self.step(dt)
@@ -320,8 +336,9 @@ class SegmentRoad(Road):
         """highway-env's ``handle_collisions`` for robot/zombie pairs close enough to touch this frame
         (``xs``, ``ys``: every vehicle's position now), in the order of ``self.vehicles``. Python floats:
         the same IEEE operations as on the numpy scalars, without their overhead. ``before(j)``, if
-        given, is called before vehicle j's state is read; ``near``, if given, are the indices (in
-        increasing order) of all vehicles within ``_collision_reach``'s far of the robot."""
+        given, is called before vehicle j's state is read; ``near``, if given, are indices in increasing
+        order of a set of vehicles that holds every one within ``_collision_reach``'s far of the robot
+        (those beyond it are not within its reach either: the same answer)."""
         vehicles = self.vehicles
         reach, far = self._collision_reach(robot, dt)
         x, y = robot.position.tolist()
