@@ -35,6 +35,7 @@ def _idm_params(v) -> tuple:
     """What ``SegmentRoad.act`` / ``step`` read of zombie ``v`` besides its state, in ``_lane_frame``'s order."""
     target = v.target_speed
     target = target if target > 1e-2 else -target if target < -1e-2 else 1e-2  # abs(utils.not_zero(target))
+    limit = v.ACC_MAX
     return (
         target,
         v.COMFORT_ACC_MAX,
@@ -42,7 +43,8 @@ def _idm_params(v) -> tuple:
         v.DISTANCE_WANTED,
         v.TIME_WANTED,
         2 * v._sqrt_ab,
-        v.ACC_MAX,
+        limit,
+        -limit,
         v.MIN_SPEED,
         v.MAX_SPEED,
     )
@@ -56,50 +58,38 @@ class LaneKeepingFrames:
         robot = road.robot
         self.road = road
         self.robot = robot
-        self.robot_index = vehicles.index(robot)
+        r = self.robot_index = vehicles.index(robot)
         self.acted = False
         self.clean = True  # every lane's zombies strictly sorted by x
+        positions = [v.position.tolist() for v in vehicles]
+        xs = self.xs = [p[0] for p in positions]
+        ys = self.ys = [p[1] for p in positions]
         centres = road.lane_centres
-        self.xs: list[float] = []
-        self.ys: list[float] = []
-        self.speeds: list[float] = []
-        self.timers: list[float] = []
-        self.timer_types: list[type] = []  # highway-env's timers are numpy floats: the same IEEE sums
-        self.params: list[tuple | None] = []
-        self.zombies: list[int] | None = []
-        lanes: list[list[int]] = [[] for _ in road.lanes]
-        for i, v in enumerate(vehicles):
-            x, y = v.position.tolist()
-            self.xs.append(x)
-            self.ys.append(y)
-            if v is robot:
-                self.speeds.append(0.0)  # read from the robot when needed
-                self.timers.append(0.0)
-                self.timer_types.append(float)
-                self.params.append(None)
-                continue
-            lane_id = v.lane_index[2]
-            if not (
-                getattr(v, "batched_act", False)
-                and getattr(v, "batched_step", False)
-                and not v.crashed
-                and v.impact is None
-                and not v.enable_lane_change
-                and v.heading == 0.0
-                and v.lane_index == v.target_lane_index
-                and y == centres[lane_id]
-            ):
-                self.zombies = None
-                return
-            self.speeds.append(v.speed)
-            timer = v.timer
-            self.timers.append(float(timer))
-            self.timer_types.append(type(timer))
-            self.params.append(_idm_params(v))
-            self.zombies.append(i)
-            lanes[lane_id].append(i)
+        lane_ids = [v.lane_index[2] for v in vehicles]
+        if not all(
+            getattr(v, "batched_act", False)
+            and getattr(v, "batched_step", False)
+            and not v.crashed
+            and v.impact is None
+            and not v.enable_lane_change
+            and v.heading == 0.0
+            and v.lane_index == v.target_lane_index
+            and y == centres[lane_id]
+            for v, y, lane_id in zip(vehicles, ys, lane_ids)
+            if v is not robot
+        ):
+            self.zombies = None
+            return
+        zombies = self.zombies = [i for i in range(len(vehicles)) if i != r]
+        self.speeds = [v.speed for v in vehicles]  # the robot's is read from it when needed
+        timers = [getattr(v, "timer", 0.0) for v in vehicles]
+        self.timer_types = [type(t) for t in timers]  # highway-env's are numpy floats: the same IEEE sums
+        self.timers = [float(t) for t in timers]
+        self.params = [None if v is robot else _idm_params(v) for v in vehicles]
         self.accelerations = [0.0] * len(vehicles)
-        self.orders = lanes
+        self.orders: list[list[int]] = [[] for _ in road.lanes]
+        for i in sorted(zombies, key=xs.__getitem__):  # stable: equal x in index order, as (x, index)
+            self.orders[lane_ids[i]].append(i)
 
     def run(self, frames: int, dt: float) -> int:
         """Up to ``frames`` frames of (act, step); how many were done (the vehicles and the road's
@@ -122,7 +112,7 @@ class LaneKeepingFrames:
         ok = True
         for order in self.orders:
             if any(not xs[a] < xs[b] for a, b in pairwise(order)):
-                order.sort(key=lambda i: (xs[i], i))
+                order.sort(key=xs.__getitem__)  # equal x are not for these lists: their order does not matter
                 ok = ok and all(xs[a] < xs[b] for a, b in pairwise(order))
         self.clean = ok
         return ok
@@ -193,7 +183,9 @@ class LaneKeepingFrames:
         ahead_x = math.inf  # the stepped x of the zombie ahead
         ordered = True
         for i in reversed(order):
-            target, a_max, delta, distance_wanted, time_wanted, two_sqrt_ab, limit, min_speed, max_speed = params[i]
+            target, a_max, delta, distance_wanted, time_wanted, two_sqrt_ab, limit, neg_limit, min_speed, max_speed = (
+                params[i]
+            )
             x = xs[i]
             speed = speeds[i]
             acceleration = a_max * (1.0 - ((0.0 if 0.0 > speed else speed) / target) ** delta)
@@ -205,7 +197,7 @@ class LaneKeepingFrames:
                 dv = speed - front_speed
                 gap = distance_wanted + speed * time_wanted + speed * dv / two_sqrt_ab
                 acceleration -= a_max * (gap / d) ** 2
-            acceleration = -limit if acceleration < -limit else limit if acceleration > limit else acceleration
+            acceleration = neg_limit if acceleration < neg_limit else limit if acceleration > limit else acceleration
             accelerations[i] = acceleration
             front_x = x
             front_speed = speed
