@@ -164,7 +164,7 @@ class LaneKeepingFrames:
             self._wrap()
             near = None  # positions moved: the collision test looks at every vehicle
             ordered = False  # a wrapped zombie goes to the back of its lane
-        hit = self._collisions(dt, near)
+        hit = self._collisions(dt, reach, near)
         return (ordered or self._ordered()) and not hit
 
     def _lane_frame(self, order, robot_behind, robot_front, dt, window, near) -> bool:
@@ -230,12 +230,25 @@ class LaneKeepingFrames:
                 road._wrap(vehicles[j])
                 xs[j] = float(vehicles[j].position[0])
 
-    def _collisions(self, dt: float, near: list[int] | None) -> bool:
-        """``SegmentRoad._robot_collisions`` (for the zombies in ``near`` only: every other one is beyond
-        its reach; None: all), each close zombie written back first; True if one is hit."""
-        if near is not None and not near:
-            return False
-        vehicles, xs, speeds = self.road.vehicles, self.xs, self.speeds
+    def _collisions(self, dt: float, reach: float, near: list[int] | None) -> bool:
+        """``SegmentRoad._robot_collisions`` for the zombies of ``near`` within its reach of the robot (its
+        own test, first here: most frames none is; every zombie not in ``near`` is beyond it; None: test
+        all), each written back first; True if one is hit."""
+        vehicles, xs, ys = self.road.vehicles, self.xs, self.ys
+        if near is not None:
+            r = self.robot_index
+            x, y = xs[r], ys[r]
+            touching = []
+            for j in near:
+                radius = reach + float(vehicles[j].diagonal) / 2
+                dx = xs[j] - x
+                dy = ys[j] - y
+                if dx * dx + dy * dy <= radius * radius:
+                    touching.append(j)
+            if not touching:
+                return False
+            near = sorted(touching)
+        speeds = self.speeds
         synced: list[int] = []
 
         def sync(j: int) -> None:
@@ -244,7 +257,7 @@ class LaneKeepingFrames:
             other.speed = speeds[j]
             synced.append(j)
 
-        self.road._robot_collisions(self.robot, dt, xs, self.ys, sync, None if near is None else sorted(near))
+        self.road._robot_collisions(self.robot, dt, xs, ys, sync, near)
         return any(vehicles[j].crashed or vehicles[j].impact is not None for j in synced)
 
     def _write_back(self) -> None:
