@@ -15,7 +15,7 @@ robot) ends the run early: the road's tables are rebuilt and the remaining frame
 from __future__ import annotations
 
 import math
-from bisect import bisect_left
+from bisect import bisect_left, bisect_right
 from itertools import pairwise
 
 
@@ -60,6 +60,8 @@ class LaneKeepingFrames:
         self.robot = robot
         r = self.robot_index = vehicles.index(robot)
         self.acted = False
+        self.frames_done = 0
+        self.dt = 0.0
         self.clean = True  # every lane's zombies strictly sorted by x
         positions = [v.position.tolist() for v in vehicles]
         xs = self.xs = [p[0] for p in positions]
@@ -143,6 +145,7 @@ class LaneKeepingFrames:
         road, robot, r = self.road, self.robot, self.robot_index
         robot.act()
         self.acted = True
+        self.dt = dt
         # The robot as the zombie behind it sees it, before its step: x, and speed x cos(heading
         # difference) (a zombie's heading is +-0, so the difference is the robot's heading, or +-0).
         robot_x, _ = robot.position.tolist()
@@ -155,29 +158,38 @@ class LaneKeepingFrames:
         reach, _ = road._collision_reach(robot, dt)
         # every zombie that can touch the robot: |dx| <= its reach + a half diagonal (+ 1 m for rounding)
         half = reach + road._max_diagonal / 2 + 1.0
-        window = (x - half, x + half)
-        near: list[int] | None = []
         ordered = True
         for lane_id, order in enumerate(self.orders):
-            ordered = self._lane_frame(order, behind.get(lane_id, -1), robot_front, dt, window, near) and ordered
+            ordered = self._lane_frame(order, behind.get(lane_id, -1), robot_front, dt) and ordered
+        self.frames_done += 1
         if max(self.xs) > road.length:
             self._wrap()
-            near = None  # positions moved: the collision test looks at every vehicle
             ordered = False  # a wrapped zombie goes to the back of its lane
+        near = self._near(x - half, x + half) if ordered else None  # None: the collision test looks at all
         hit = self._collisions(dt, reach, near)
         return (ordered or self._ordered()) and not hit
 
-    def _lane_frame(self, order, robot_behind, robot_front, dt, window, near) -> bool:
+    def _near(self, low: float, high: float) -> list[int]:
+        """The zombies with low < x < high (each lane's order sorted by x)."""
+        key = self.xs.__getitem__
+        near = []
+        for order in self.orders:
+            start = bisect_right(order, low, key=key)
+            end = bisect_left(order, high, lo=start, key=key)
+            if start < end:
+                near += order[start:end]
+        return near
+
+    def _lane_frame(self, order, robot_behind, robot_front, dt) -> bool:
         """One lane's zombies, front to back: ``SegmentRoad.act``'s IDM (the front vehicle the next in the
         lane, or the robot for zombie ``robot_behind``), then ``step``'s straight Euler step (a zombie's
-        front is done first, from the values it had before); zombies in ``window`` after the step go to
-        ``near``. False if the lane's order changed.
+        front is done first, from the values it had before; the timers are advanced by ``_write_back``).
+        False if the lane's order changed.
 
         The front's speed is multiplied by cos of the heading difference as in ``SegmentRoad.act``: for a
         zombie front both headings are +-0, the factor 1.0, and ``speed * 1.0`` is ``speed``; for the robot,
         ``robot_front`` holds the product."""
-        xs, speeds, timers, params, accelerations = self.xs, self.speeds, self.timers, self.params, self.accelerations
-        low, high = window
+        xs, speeds, params, accelerations = self.xs, self.speeds, self.params, self.accelerations
         front_x = None
         front_speed = 0.0
         ahead_x = math.inf  # the stepped x of the zombie ahead
@@ -201,7 +213,6 @@ class LaneKeepingFrames:
             accelerations[i] = acceleration
             front_x = x
             front_speed = speed
-            timers[i] += dt
             if not min_speed <= speed <= max_speed:  # segment_road.speed_bounded
                 if speed > max_speed:
                     acceleration = min(acceleration, max_speed - speed)
@@ -210,8 +221,6 @@ class LaneKeepingFrames:
             x += speed * dt
             xs[i] = x
             speeds[i] = speed + acceleration * dt
-            if low < x < high:
-                near.append(i)
             if not x < ahead_x:
                 ordered = False
             ahead_x = x
@@ -264,12 +273,16 @@ class LaneKeepingFrames:
         """The zombies' state onto the vehicles; the road's lane tables for the next frame."""
         vehicles = self.road.vehicles
         xs, speeds, timers, accelerations = self.xs, self.speeds, self.timers, self.accelerations
+        frames, dt = self.frames_done, self.dt
         for i in self.zombies:
             v = vehicles[i]
             v.position[0] = xs[i]
             v.speed = speeds[i]
             if self.acted:
-                v.timer = self.timer_types[i](timers[i])
+                timer = timers[i]
+                for _ in range(frames):  # ZombieVehicle.step's timer += dt, frame by frame
+                    timer += dt
+                v.timer = self.timer_types[i](timer)
                 action = v.action
                 action["steering"] = 0.0
                 action["acceleration"] = accelerations[i]
@@ -288,7 +301,7 @@ class LaneKeepingFrames:
         for lane_id, order in enumerate(self.orders):
             k = places.get(lane_id)
             sequence = order if k is None else [*order[:k], r, *order[k:]]
-            rows.append([(xs[i], i, vehicles[i]) for i in sequence])
+            rows.append(list(zip(map(xs.__getitem__, sequence), sequence, map(vehicles.__getitem__, sequence))))
         centred = [True] * len(vehicles)
         centred[r] = self.ys[r] == road.lane_centres[self.robot.lane_index[2]]
         road._set_lane_tables(rows, centred, tied=set())
