@@ -13,6 +13,8 @@ tests/envs/test_traffic_digest.py, tests/envs/test_traffic_batched.py):
 - ``step``: the zombies' straight-ahead Euler step inline, then zombies past the end wrap to the
   start, and only the robot's collisions are checked (highway-fast-v0 also skips zombie-zombie
   collisions);
+- ``run_frames``: a decision's frames at once when every zombie keeps its lane, with the zombies'
+  state in lists (envs/lane_keeping_frames.py, tests/envs/test_traffic_frames.py);
 - ``SegmentNetwork.get_closest_lane_index``: a vehicle created on a lane's centre line is on that lane.
 """
 
