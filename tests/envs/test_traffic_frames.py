@@ -12,6 +12,7 @@ import copy
 import gymnasium as gym
 import numpy as np
 import pytest
+from test_traffic_batched import _state  # every vehicle's state, floats to the bit
 
 import envs  # noqa: F401
 from envs import lane_keeping_frames
@@ -20,23 +21,6 @@ from envs.segment_road import SegmentRoad
 
 FRAMES = 5
 DT = 0.1
-
-
-def _state(road) -> list[tuple]:
-    """Every vehicle's state, floats as hex: equal only if equal to the bit."""
-    return [
-        (
-            v.position.tobytes(),
-            float(v.speed).hex(),
-            float(v.heading).hex(),
-            v.lane_index,
-            v.crashed,
-            float(getattr(v, "timer", 0.0)).hex(),
-            float(v.action["acceleration"]).hex(),
-            float(v.action["steering"]).hex(),
-        )
-        for v in road.vehicles
-    ]
 
 
 def _tables(road) -> tuple:
