@@ -178,6 +178,7 @@ class ActiveIcarus(Icarus):
             self.world_model,
             epsilon=self.epsilon,
             bias_from_past_experience=self.bias_from_past_experience,
+            avoid_untried=self.untried_actions == "avoid",
         )
         #: inconsistencies seen per internal state (state -> count)
         self.inconsistencies: dict[int, int] = {}

@@ -57,6 +57,11 @@ class Icarus(SB3Surface):
     :param delta: queueing threshold of Figure 1 step 3.6
     :param model: ``"deterministic"`` (the paper's) or ``"counts"`` world model
     :param bias_from_past_experience: section 4's bias in states where nothing is known
+    :param initial_q: the value every Q(x, a) starts at (Figure 1 step 1: 0)
+    :param untried_actions: ``"value"`` (never-tried actions compete with their Q, the paper's) or
+        ``"avoid"`` (a greedy tie between tried and never-tried actions goes to the tried ones)
+    :param learning_rate_schedule: ``"constant"`` (alpha, the paper's) or ``"one_over_n"``
+        (max(alpha, 1/n), n the pair's real tries)
     :param discretizer: percept name -> bin edges or ``{low, high, bins}``, for ``Box`` observations;
         None: the env's ``default_discretizer`` (``envs.percepts.default_discretizer`` for Pharos/R)
     :param seed: seed of the agent's generators and of the env's first reset; None: fresh entropy
@@ -80,6 +85,9 @@ class Icarus(SB3Surface):
         delta: float = DEFAULTS.delta,
         model: str = DEFAULTS.model,
         bias_from_past_experience: bool = DEFAULTS.bias_from_past_experience,
+        initial_q: float = DEFAULTS.initial_q,
+        untried_actions: str = DEFAULTS.untried_actions,
+        learning_rate_schedule: str = DEFAULTS.learning_rate_schedule,
         discretizer: Mapping[str, BinSpec] | None = DEFAULTS.discretizer,
         seed: int | None = None,
         verbose: int = 0,
@@ -98,6 +106,9 @@ class Icarus(SB3Surface):
                 delta=delta,
                 model=model,
                 bias_from_past_experience=bias_from_past_experience,
+                initial_q=initial_q,
+                untried_actions=untried_actions,
+                learning_rate_schedule=learning_rate_schedule,
                 discretizer=discretizer,
             ),
         )
@@ -167,20 +178,29 @@ class Icarus(SB3Surface):
         self.delta = settings.delta
         self.model = settings.model
         self.bias_from_past_experience = settings.bias_from_past_experience
+        self.initial_q = settings.initial_q
+        self.untried_actions = settings.untried_actions
+        self.learning_rate_schedule = settings.learning_rate_schedule
         self.seed = seed
 
         self.interface = interface
         self.discretizer = interface.discretizer
         self.observation_space = interface.observation_space
         self.action_space = interface.action_space
-        self.q_table = QTable(interface.n_states, interface.n_actions)
+        self.q_table = QTable(interface.n_states, interface.n_actions, self.initial_q)
         self.world_model = make_world_model(self.model, interface.n_states, interface.n_actions, self.gamma)
         self.rngs: dict[str, np.random.Generator] = dict(
             zip(RNG_STREAMS, (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(len(RNG_STREAMS))))
         )
+        one_over_n = self.learning_rate_schedule == "one_over_n"
         if self.planning == "prioritized_sweeping":
             self.learner = PrioritizedSweeping(
-                self.q_table, self.world_model, alpha=self.alpha, delta=self.delta, planning_limit=self.planning_limit
+                self.q_table,
+                self.world_model,
+                alpha=self.alpha,
+                delta=self.delta,
+                planning_limit=self.planning_limit,
+                one_over_n=one_over_n,
             )
         elif self.planning == "dyna":
             self.learner = DynaQ(
@@ -190,14 +210,18 @@ class Icarus(SB3Surface):
                 gamma=self.gamma,
                 planning_limit=self.planning_limit,
                 rng=self.rngs["planning"],
+                one_over_n=one_over_n,
             )
         else:
-            self.learner = OneStepQLearning(self.q_table, self.world_model, alpha=self.alpha, gamma=self.gamma)
+            self.learner = OneStepQLearning(
+                self.q_table, self.world_model, alpha=self.alpha, gamma=self.gamma, one_over_n=one_over_n
+            )
         self.policy = EpsilonGreedyPolicy(
             self.q_table,
             self.world_model,
             epsilon=self.epsilon,
             bias_from_past_experience=self.bias_from_past_experience,
+            avoid_untried=self.untried_actions == "avoid",
         )
         #: Q updates made, direct and planning
         self.num_updates = 0

@@ -34,6 +34,8 @@ from pydantic_core import PydanticCustomError
 from icarus.world_model import MODEL_KINDS
 
 PLANNING_METHODS = ("prioritized_sweeping", "dyna", "none")
+UNTRIED_ACTIONS = ("value", "avoid")
+LEARNING_RATE_SCHEDULES = ("constant", "one_over_n")
 
 
 def _real(value: Any) -> Any:
@@ -137,6 +139,26 @@ class IcarusConfig(BaseModel):
         False,
         description="section 4: in a state where no action was ever tried, take the best action of the previous "
         "state. False: the paper's Figure 4 runs are without it",
+    )
+    initial_q: Real = Field(
+        0.0,
+        description="the value every Q(x, a) starts at, so also V(x) of a state never tried. 0: the paper's "
+        "Figure 1, step 1 (the paper never uses another); above the returns it is optimistic (Sutton & Barto "
+        "2018, section 2.6)",
+    )
+    untried_actions: Literal[UNTRIED_ACTIONS] = Field(
+        "value",
+        description="how the greedy choice treats actions never tried in the real environment in the state whose "
+        "values it compares: value (their Q as it is, initial_q unless planning changed it; the paper's) or avoid "
+        "(when the best value is shared by tried and never-tried actions, only the tried ones are candidates; "
+        "exploration still draws from all). value: the paper's Figure 1; avoid: chosen here",
+    )
+    learning_rate_schedule: Literal[LEARNING_RATE_SCHEDULES] = Field(
+        "constant",
+        description="constant (alpha for every update; the paper's Figure 1) or one_over_n (max(alpha, 1/n) for "
+        "every update of a pair tried n times in the real env: with one update per try Q is the mean of the "
+        "targets, Sutton & Barto 2018, section 2.4; alpha is the floor, so values still follow a changing world; "
+        "a tiny alpha gives exactly 1/n; chosen here). With the counts model the target is already a mean",
     )
     discretizer: dict[str, BinSpecField] | None = Field(
         None,

@@ -5,7 +5,8 @@ Both make the usual direct Q-learning update from the real tuple,
 terminated (Watkins 1989; Sutton & Barto 2018, section 6.5). Dyna-Q then makes
 ``planning_limit`` more updates, each on a pair drawn uniformly from the pairs tried so far, backed
 up with the world model (Sutton 1990; Sutton & Barto 2018, section 8.2, "Tabular Dyna-Q"); with
-the ``counts`` model that backup is the expected one.
+the ``counts`` model that backup is the expected one. With ``one_over_n`` every update of a pair
+tried ``n`` times uses the rate ``max(alpha, 1/n)`` (:meth:`OneStepQLearning.rate`).
 """
 
 from __future__ import annotations
@@ -21,21 +22,30 @@ class OneStepQLearning:
 
     :param q_table: the Q-values it updates
     :param model: the world model (unused for planning; kept so all learners share one signature)
-    :param alpha: learning rate
+    :param alpha: learning rate (the floor of the ``one_over_n`` rate)
     :param gamma: discount factor
+    :param one_over_n: learning rate ``max(alpha, 1/n)``, n the pair's real tries (the model's ``count``)
     """
 
-    def __init__(self, q_table: QTable, model: WorldModel, *, alpha: float, gamma: float) -> None:
+    def __init__(self, q_table: QTable, model: WorldModel, *, alpha: float, gamma: float, one_over_n: bool) -> None:
         self.q_table = q_table
         self.model = model
         self.alpha = alpha
         self.gamma = gamma
+        #: the tries per pair when the rate is ``max(alpha, 1/n)``, else None (the constant alpha)
+        self.counts = model.count if one_over_n else None
+
+    def rate(self, key: int) -> float:
+        """The learning rate of pair ``key``'s next update: alpha, or ``max(alpha, 1/n)``."""
+        if self.counts is None:
+            return self.alpha
+        return max(self.alpha, 1.0 / self.counts[key])
 
     def learn(self, key: int, next_state: int, reward: float, terminal: bool) -> int:
         """The direct update for the real tuple; returns the number of Q updates made (1)."""
         q = self.q_table
         target = reward if terminal else reward + self.gamma * q.state_values[next_state]
-        q.update(key, target, self.alpha)
+        q.update(key, target, self.rate(key))
         return 1
 
 
@@ -56,8 +66,9 @@ class DynaQ(OneStepQLearning):
         gamma: float,
         planning_limit: int,
         rng: np.random.Generator,
+        one_over_n: bool,
     ) -> None:
-        super().__init__(q_table, model, alpha=alpha, gamma=gamma)
+        super().__init__(q_table, model, alpha=alpha, gamma=gamma, one_over_n=one_over_n)
         self.planning_limit = planning_limit
         self.rng = rng
 
@@ -68,9 +79,9 @@ class DynaQ(OneStepQLearning):
             return done
         pairs = self.model.pairs
         q = self.q_table
-        update, target = q.update, self.model.target
-        state_values, alpha = q.state_values, self.alpha
+        update, target, rate = q.update, self.model.target, self.rate
+        state_values = q.state_values
         for index in self.rng.integers(0, len(pairs), size=limit).tolist():
             sampled = pairs[index]
-            update(sampled, target(sampled, state_values), alpha)
+            update(sampled, target(sampled, state_values), rate(sampled))
         return done + limit

@@ -7,12 +7,19 @@ time" is ``epsilon = 0.1``).
 **Bias from past experience** (section 4), when switched on: if *nothing is known* about the
 current state but something is known about the previous one, the greedy choice is the action that
 is best in the *previous* state (its argmax, ties again broken at random) instead of a random tie
-among the current state's all-zero values. Exploration still happens with probability
+among the current state's all-initial values. Exploration still happens with probability
 ``epsilon``. "Nothing is known about x" means precisely: no action of ``x`` has ever been tried in
 the real environment (:attr:`icarus.world_model.WorldModel.known`). It does *not* mean "all
-Q(x, .) equal 0": a tried state whose rewards were all 0 is known. Planning never changes a state
-from unknown to known, since only tried pairs are ever updated. The previous state is the state
-of the previous real step in the same episode; at the start of an episode there is none.
+Q(x, .) equal ``initial_q``": a tried state whose rewards were all 0 is known. Planning never
+changes a state from unknown to known, since only tried pairs are ever updated. The previous state
+is the state of the previous real step in the same episode; at the start of an episode there is none.
+
+**Never-tried actions** (``untried_actions``): with ``"value"`` (the paper's) an action never
+tried in the real environment competes with its Q-value like any other. With ``"avoid"``, when
+the best value of the state being maximised (the current state, or the previous one under the
+bias) is shared by tried and never-tried actions, only the tried ones are candidates: a
+never-tried action is chosen greedily only when it alone holds the best value or when no action of
+that state has been tried. Exploration still draws from all actions, so everything still gets tried.
 
 ``deterministic=True`` (evaluation) takes the greedy choice (with the same bias rule) and breaks
 ties by the lowest action index, like :func:`numpy.argmax`, so it draws no random numbers: the
@@ -34,13 +41,23 @@ class EpsilonGreedyPolicy:
     :param model: the world model, which says which states are known
     :param epsilon: probability of a uniformly random action
     :param bias_from_past_experience: whether unknown states borrow the previous state's best action
+    :param avoid_untried: whether a greedy tie between tried and never-tried actions goes to the tried ones
     """
 
-    def __init__(self, q_table: QTable, model: WorldModel, *, epsilon: float, bias_from_past_experience: bool) -> None:
+    def __init__(
+        self,
+        q_table: QTable,
+        model: WorldModel,
+        *,
+        epsilon: float,
+        bias_from_past_experience: bool,
+        avoid_untried: bool,
+    ) -> None:
         self.q_table = q_table
         self.model = model
         self.epsilon = epsilon
         self.bias_from_past_experience = bias_from_past_experience
+        self.avoid_untried = avoid_untried
 
     def greedy_state(self, state: int, previous: int | None) -> int:
         """The state whose Q-values the greedy choice maximises: ``state``, or ``previous`` (bias)."""
@@ -51,10 +68,18 @@ class EpsilonGreedyPolicy:
         return state
 
     def greedy_actions(self, state: int, previous: int | None = None) -> list[int]:
-        """All actions tied for the best value in :meth:`greedy_state`, in index order."""
-        row = self.q_table.row(self.greedy_state(state, previous))
+        """All actions tied for the best value in :meth:`greedy_state`, in index order (with
+        ``avoid_untried``, only the tried ones among them when there are any)."""
+        greedy = self.greedy_state(state, previous)
+        row = self.q_table.row(greedy)
         best = max(row)
-        return [action for action, value in enumerate(row) if value == best]
+        ties = [action for action, value in enumerate(row) if value == best]
+        if self.avoid_untried and len(ties) > 1:
+            count, start = self.model.count, greedy * self.q_table.n_actions
+            tried = [action for action in ties if count[start + action]]
+            if tried:
+                return tried
+        return ties
 
     def act(
         self,

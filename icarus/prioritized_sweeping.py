@@ -19,6 +19,9 @@ is queued in step 3.6 and, being the most surprising, normally popped first in 3
 transition whose ``e`` does not exceed ``delta`` causes no update at all, and with
 ``planning_limit=0`` nothing is ever learned.
 
+With ``one_over_n`` each update of a pair tried ``n`` times in the real environment uses the rate
+``max(alpha, 1/n)`` instead of ``alpha`` (``IcarusConfig.learning_rate_schedule``).
+
 The queue holds pair keys; a popped pair is backed up with the model's *current* outcome (for the
 deterministic model that is the last tuple experienced, so a promotion by a newer tuple of the
 same pair updates with the newer tuple).
@@ -104,17 +107,29 @@ class PrioritizedSweeping:
 
     :param q_table: the Q-values it updates
     :param model: the world model it plans with (records are added by the caller)
-    :param alpha: learning rate of every update
+    :param alpha: learning rate of every update (the floor of the ``one_over_n`` rate)
     :param delta: queueing threshold; a pair is queued when its prediction difference exceeds it
     :param planning_limit: maximum number of updates after each real step
+    :param one_over_n: learning rate ``max(alpha, 1/n)``, n the pair's real tries (the model's ``count``)
     """
 
-    def __init__(self, q_table: QTable, model: WorldModel, *, alpha: float, delta: float, planning_limit: int) -> None:
+    def __init__(
+        self,
+        q_table: QTable,
+        model: WorldModel,
+        *,
+        alpha: float,
+        delta: float,
+        planning_limit: int,
+        one_over_n: bool,
+    ) -> None:
         self.q_table = q_table
         self.model = model
         self.alpha = alpha
         self.delta = delta
         self.planning_limit = planning_limit
+        #: the tries per pair when the rate is ``max(alpha, 1/n)``, else None (the constant alpha)
+        self.counts = model.count if one_over_n else None
         self.queue = PriorityQueue()
         if isinstance(model, DeterministicModel):
             self.sweep = self._sweep_deterministic
@@ -151,7 +166,7 @@ class PrioritizedSweeping:
         heap, entries = queue.heap, queue.entries
         get = entries.get
         heappop, heappush = heapq.heappop, heapq.heappush
-        alpha, delta = self.alpha, self.delta
+        alpha, delta, counts = self.alpha, self.delta, self.counts
         # Stale entries are dropped whenever they make up more than half the heap.
         compact = queue.compact
         cap = 2 * len(entries) + 1024
@@ -165,8 +180,13 @@ class PrioritizedSweeping:
             if len(heap) > cap:
                 compact()
                 cap = 2 * len(heap) + 1024
+            rate = alpha
+            if counts is not None:
+                rate = 1.0 / counts[key]
+                if rate < alpha:
+                    rate = alpha
             old = values[key]
-            new = old + alpha * (reward[key] + discount[key] * state_values[next_state[key]] - old)
+            new = old + rate * (reward[key] + discount[key] * state_values[next_state[key]] - old)
             values[key] = new
             done += 1
             state = key // n_actions
@@ -203,7 +223,7 @@ class PrioritizedSweeping:
         heap, entries = queue.heap, queue.entries
         get = entries.get
         heappop, heappush = heapq.heappop, heapq.heappush
-        alpha, delta = self.alpha, self.delta
+        alpha, delta, counts = self.alpha, self.delta, self.counts
         # Stale entries are dropped whenever they make up more than half the heap.
         compact = queue.compact
         cap = 2 * len(entries) + 1024
@@ -220,8 +240,13 @@ class PrioritizedSweeping:
             target = reward[key]
             for y, w in successors[key]:
                 target += w * state_values[y]
+            rate = alpha
+            if counts is not None:
+                rate = 1.0 / counts[key]
+                if rate < alpha:
+                    rate = alpha
             old = values[key]
-            new = old + alpha * (target - old)
+            new = old + rate * (target - old)
             values[key] = new
             done += 1
             state = key // n_actions

@@ -1,4 +1,6 @@
-"""The Q-value array of Figure 1 (step 1: every value starts at 0) with a cached V(s) = max_a Q(s, a).
+"""The Q-value array of Figure 1 with a cached V(s) = max_a Q(s, a).
+
+Every value starts at ``initial`` (Figure 1 step 1 says 0, the default; ``IcarusConfig.initial_q``).
 
 Values live in one flat Python list indexed by ``key = state * n_actions + action``. Planning
 reads and writes one scalar at a time, and a Python list does that several times faster than a
@@ -11,19 +13,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from icarus.config import DEFAULTS
+
 #: Refuse tables larger than this many (state, action) entries: a Python list of that many
 #: floats already takes about 0.8 GB. Raise the discretiser's bins sparingly.
 MAX_ENTRIES = 50_000_000
 
 
 class QTable:
-    """Q(x, a) for ``n_states`` x ``n_actions`` pairs, all 0 initially, plus ``V(x) = max_a Q(x, a)``.
+    """Q(x, a) for ``n_states`` x ``n_actions`` pairs, all ``initial`` at first, plus ``V(x) = max_a Q(x, a)``.
 
     :param n_states: number of table rows (discrete states)
     :param n_actions: number of columns (discrete actions)
+    :param initial: the value every Q(x, a), and so every V(x), starts at
     """
 
-    def __init__(self, n_states: int, n_actions: int) -> None:
+    def __init__(self, n_states: int, n_actions: int, initial: float = DEFAULTS.initial_q) -> None:
         if n_states < 1 or n_actions < 1:
             raise ValueError(f"a Q-table needs at least 1 state and 1 action, got {n_states} x {n_actions}")
         if n_states * n_actions > MAX_ENTRIES:
@@ -34,9 +39,10 @@ class QTable:
         self.n_states = n_states
         self.n_actions = n_actions
         #: Q values, flat: ``values[state * n_actions + action]``
-        self.values: list[float] = [0.0] * (n_states * n_actions)
+        self.initial = float(initial)
+        self.values: list[float] = [self.initial] * (n_states * n_actions)
         #: ``state_values[s] == max(values[s * n_actions:(s + 1) * n_actions])`` at all times
-        self.state_values: list[float] = [0.0] * n_states
+        self.state_values: list[float] = [self.initial] * n_states
 
     def key(self, state: int, action: int) -> int:
         """The flat index of (state, action)."""

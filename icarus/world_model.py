@@ -23,6 +23,8 @@ Conventions shared by both:
   planner's queue order, is reproducible; ``None`` instead of a dict means "no predecessor yet".
 * A state is *known* once one of its actions has been tried in the real environment; this is the
   "nothing is known" test of bias from past experience (:mod:`icarus.policy`).
+* ``count[k]`` is the number of real tries of pair ``k`` (0: never tried): the ``untried_actions``
+  rule of the policy and the ``one_over_n`` learning rate read it.
 """
 
 from __future__ import annotations
@@ -47,9 +49,15 @@ class WorldModel:
         self.known = bytearray(n_states)
         #: ``predecessors[y]``: dict of keys of pairs that have led to ``y`` (non-terminally), or None
         self.predecessors: list[dict[int, None] | None] = [None] * n_states
+        #: ``count[k]``: real tries of pair ``k``
+        self.count: list[int] = [0] * (n_states * n_actions)
 
     def is_known(self, state: int) -> bool:
         return bool(self.known[state])
+
+    def is_tried(self, key: int) -> bool:
+        """Whether pair ``key`` has been tried in the real environment."""
+        return self.count[key] > 0
 
     def predecessor_keys(self, state: int) -> list[int]:
         """Keys of the pairs that currently count as predecessors of ``state``."""
@@ -112,7 +120,7 @@ class DeterministicModel(WorldModel):
 
     ``next_state[k]``, ``reward[k]``, ``terminal[k]`` and ``discount[k]`` (``gamma``, or 0.0 for a
     terminal transition) describe pair ``k``'s last outcome; ``next_state[k] == -1`` means never
-    tried.
+    tried. Files saved before ``count`` was kept load with one try per tried pair.
     """
 
     kind = "deterministic"
@@ -127,6 +135,7 @@ class DeterministicModel(WorldModel):
 
     def record(self, key: int, next_state: int, reward: float, terminal: bool) -> None:
         old = self.next_state[key]
+        self.count[key] += 1
         if old == -1:
             self._first_seen(key)
         elif not self.terminal[key] and (old != next_state or terminal):
@@ -160,15 +169,20 @@ class DeterministicModel(WorldModel):
             "next_state": np.array([self.next_state[k] for k in pairs], dtype=np.int64),
             "reward": np.array([self.reward[k] for k in pairs], dtype=np.float64),
             "terminal": np.array([self.terminal[k] for k in pairs], dtype=bool),
+            "count": np.array([self.count[k] for k in pairs], dtype=np.int64),
             **self._predecessor_arrays(),
         }
 
     def load_arrays(self, arrays: dict[str, np.ndarray]) -> None:
         pairs = arrays["pairs"].tolist()
         self._load_pairs(pairs)
-        for key, y, r, term in zip(
-            pairs, arrays["next_state"].tolist(), arrays["reward"].tolist(), arrays["terminal"].tolist()
+        counts = arrays["count"].tolist() if "count" in arrays else [1] * len(pairs)
+        for key, y, r, term, n in zip(
+            pairs, arrays["next_state"].tolist(), arrays["reward"].tolist(), arrays["terminal"].tolist(), counts
         ):
+            if n < 1:
+                raise ValueError(f"pair {key} is listed as tried with a count of {n}")
+            self.count[key] = n
             self.next_state[key] = y
             self.reward[key] = r
             self.discount[key] = 0.0 if term else self.gamma
@@ -190,7 +204,6 @@ class CountsModel(WorldModel):
     def __init__(self, n_states: int, n_actions: int, gamma: float) -> None:
         super().__init__(n_states, n_actions, gamma)
         size = n_states * n_actions
-        self.count: list[int] = [0] * size
         self.reward: list[float] = [0.0] * size
         self.outcomes: list[dict[int, int] | None] = [None] * size
         self.successors: list[list[tuple[int, float]] | tuple] = [()] * size
@@ -248,6 +261,8 @@ class CountsModel(WorldModel):
         states = arrays["outcome_states"].tolist()
         counts = arrays["outcome_counts"].tolist()
         for i, (key, n, r) in enumerate(zip(pairs, arrays["count"].tolist(), arrays["reward"].tolist())):
+            if n < 1:
+                raise ValueError(f"pair {key} is listed as tried with a count of {n}")
             self.count[key] = n
             self.reward[key] = r
             lo, hi = indptr[i], indptr[i + 1]

@@ -110,7 +110,8 @@ def test_from_config_builds_the_agent_with_discretizer_specs():
         (
             {"planing": "dyna"},
             "exp.yaml: agent.planing: unknown key (did you mean 'planning'?); allowed keys: "
-            "alpha, bias_from_past_experience, delta, discretizer, epsilon, gamma, model, planning, planning_limit",
+            "alpha, bias_from_past_experience, delta, discretizer, epsilon, gamma, initial_q, learning_rate_schedule, "
+            "model, planning, planning_limit, untried_actions",
         ),
         (
             {"discretizer": {"speed": [0, 10, 5]}},

@@ -22,12 +22,18 @@ from icarus.active_agent import ActiveIcarus
 
 STEPS = 5_000
 PROBES = 200
+#: world-model members added after the known answers were computed: left out of the digest (the
+#: deterministic model's tries per pair; the test checks them on their own)
+ADDED_MEMBERS = {"deterministic": {"count"}, "counts": set()}
 
 
 def learned_digest(agent: Icarus, env_id: str) -> str:
     h = hashlib.sha256()
     h.update(agent.q_table.to_array().tobytes())
+    added = ADDED_MEMBERS[agent.world_model.kind]
     for name, array in sorted(agent.world_model.to_arrays().items()):
+        if name in added:
+            continue
         h.update(name.encode())
         h.update(np.ascontiguousarray(array).tobytes())
     queue = getattr(agent.learner, "queue", None)
@@ -77,3 +83,5 @@ def test_learning_is_unchanged_bit_for_bit(case):
     cls, env_id, kwargs = CASES[case]
     agent = cls(gym.make(env_id), seed=7, **kwargs).learn(STEPS)
     assert learned_digest(agent, env_id) == KNOWN[case]
+    # Every real step is one try of one pair.
+    assert sum(agent.world_model.count) == STEPS

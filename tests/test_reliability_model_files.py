@@ -62,6 +62,8 @@ def test_every_damaged_member_is_one_value_error_naming_the_file(saves, tmp_path
     tried = 0
     for model, (_, header, arrays) in saves.items():
         for label, damaged in _mutations(arrays):
+            if model == "deterministic" and label == "model.count deleted":
+                continue  # files from before the model counted tries: one try per tried pair
             path = tmp_path / "damaged.npz"
             np.savez(path, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8), **damaged)
             with pytest.raises(ValueError) as caught:
@@ -69,7 +71,7 @@ def test_every_damaged_member_is_one_value_error_naming_the_file(saves, tmp_path
             message = str(caught.value)
             assert message.startswith(f"{path}: ") and "\n" not in message, (model, label, message)
             tried += 1
-    assert tried == 122  # the count the closing note reports
+    assert tried == 126  # 122 before the deterministic model kept its tries (model.count)
 
 
 def test_a_pickled_member_is_not_a_save_without_numpy_advice(saves, tmp_path):
