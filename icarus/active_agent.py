@@ -37,16 +37,13 @@ comparison's plain active Icarus). The updates themselves are the learner's, unc
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
 
 from icarus.agent import Icarus
-from icarus.config import DEFAULTS, IcarusConfig, Integer, Real, check_arguments
-from icarus.interface import BinSpec
-from icarus.policy import EpsilonGreedyPolicy
+from icarus.config import IcarusConfig, Integer, Real
 from icarus.sb3_surface import env_attribute
 
 ALIASING_METHODS = ("suppress", "none")
@@ -77,30 +74,18 @@ class ActiveIcarusConfig(IcarusConfig):
 ACTIVE_DEFAULTS = ActiveIcarusConfig()
 
 
-class LookAgainPolicy(EpsilonGreedyPolicy):
-    """Epsilon-greedy over a subset of the actions (all of them when ``allowed`` is None)."""
-
-    def act(self, state, previous, rng, deterministic: bool = False, allowed: Sequence[int] | None = None) -> int:
-        if allowed is None:
-            return super().act(state, previous, rng, deterministic)
-        row = self.q_table.row(self.greedy_state(state, previous))
-        best = max(row[a] for a in allowed)
-        ties = [a for a in allowed if row[a] == best]
-        if deterministic:
-            return ties[0]
-        if rng.random() < self.epsilon:
-            return int(allowed[int(rng.integers(len(allowed)))])
-        return ties[0] if len(ties) == 1 else ties[int(rng.integers(len(ties)))]
-
-
 class ActiveIcarus(Icarus):
     """Icarus on an active-perception env: Q-values for requests and commands, Lion-style suppression.
 
     The env must say which actions are requests (``perceptual_actions``), which percepts each reads
     (``request_percepts``), the "none" reading (``none_reading``) and ``max_requests``, and name a
-    ``requests_made`` percept, as ``pharos-multilane-active-v0`` does. Hyperparameters: Icarus'
-    (:class:`icarus.config.IcarusConfig`) plus :class:`ActiveIcarusConfig`'s ``aliasing``,
-    ``aliasing_threshold`` and ``aliasing_count``.
+    ``requests_made`` percept, as ``pharos-multilane-active-v0`` does. Every other argument is
+    Icarus' (:class:`icarus.agent.Icarus`, :class:`icarus.config.IcarusConfig`); suppression works
+    through Icarus' :meth:`allowed_actions` hook, so acting and predicting are Icarus' own.
+
+    :param aliasing: ``"suppress"`` (Lion-style) or ``"none"``
+    :param aliasing_threshold: how far an update must lower Q(x, a) to mark ``x`` inconsistent
+    :param aliasing_count: inconsistencies of a state before it is suppressed
     """
 
     tb_log_name = "ActiveIcarus"
@@ -108,44 +93,16 @@ class ActiveIcarus(Icarus):
 
     def __init__(
         self,
-        env,
-        *,
-        alpha: float = DEFAULTS.alpha,
-        gamma: float = DEFAULTS.gamma,
-        epsilon: float = DEFAULTS.epsilon,
-        planning: str = DEFAULTS.planning,
-        planning_limit: int = DEFAULTS.planning_limit,
-        delta: float = DEFAULTS.delta,
-        model: str = DEFAULTS.model,
-        bias_from_past_experience: bool = DEFAULTS.bias_from_past_experience,
-        discretizer: Mapping[str, BinSpec] | None = DEFAULTS.discretizer,
+        *args,
         aliasing: str = ACTIVE_DEFAULTS.aliasing,
         aliasing_threshold: float = ACTIVE_DEFAULTS.aliasing_threshold,
         aliasing_count: int = ACTIVE_DEFAULTS.aliasing_count,
-        seed: int | None = None,
-        verbose: int = 0,
-        tensorboard_log: str | None = None,
+        **kwargs,
     ) -> None:
-        if env is None:
-            raise ValueError("ActiveIcarus needs an environment; to use a saved agent without one, call load(path)")
-        settings = check_arguments(
-            ActiveIcarusConfig,
-            dict(
-                alpha=alpha,
-                gamma=gamma,
-                epsilon=epsilon,
-                planning=planning,
-                planning_limit=planning_limit,
-                delta=delta,
-                model=model,
-                bias_from_past_experience=bias_from_past_experience,
-                discretizer=discretizer,
-                aliasing=aliasing,
-                aliasing_threshold=aliasing_threshold,
-                aliasing_count=aliasing_count,
-            ),
+        self._more_hyperparameters = dict(
+            aliasing=aliasing, aliasing_threshold=aliasing_threshold, aliasing_count=aliasing_count
         )
-        self._build(env, settings, seed, verbose=verbose, tensorboard_log=tensorboard_log)
+        super().__init__(*args, **kwargs)
 
     # What the env says about its requests -------------------------------------------------------
     def _read_env(self, env) -> None:
@@ -173,13 +130,6 @@ class ActiveIcarus(Icarus):
         self.aliasing = settings.aliasing
         self.aliasing_threshold = settings.aliasing_threshold
         self.aliasing_count = settings.aliasing_count
-        self.policy = LookAgainPolicy(
-            self.q_table,
-            self.world_model,
-            epsilon=self.epsilon,
-            bias_from_past_experience=self.bias_from_past_experience,
-            avoid_untried=self.untried_actions == "avoid",
-        )
         #: inconsistencies seen per internal state (state -> count)
         self.inconsistencies: dict[int, int] = {}
         #: internal states suppressed (their motor actions withheld while the agent can look)
@@ -200,27 +150,6 @@ class ActiveIcarus(Icarus):
             if all(values[d] == self.none_reading for d in self._request_dims[a])
         ]
         return unread or None
-
-    def act(self, observation, previous_state: int | None = None) -> tuple[int, int]:
-        state = self.interface.state(observation)
-        allowed = self.allowed_actions(observation, state)
-        action = self.policy.act(state, previous_state, self.rngs["policy"], allowed=allowed)
-        return self.interface.env_action(action), state
-
-    def predict(self, observation, state=None, episode_start=None, deterministic: bool = False):
-        """As :meth:`Icarus.predict`, with suppressed states looking again (one or a batch of observations)."""
-        interface = self.interface
-        batch = interface.is_batch(observation)
-        observations = list(observation) if batch else [observation]
-        rng = self.rngs["predict"]
-        actions = []
-        for obs in observations:
-            s = interface.state(obs)
-            a = self.policy.act(s, None, rng, deterministic, allowed=self.allowed_actions(obs, s))
-            actions.append(interface.env_action(a))
-        if batch:
-            return np.array(actions, dtype=np.int64), None
-        return np.int64(actions[0]), None
 
     # Learning --------------------------------------------------------------------------------
     def _update(self, obs, action, reward: float, next_obs, terminated: bool) -> int:
@@ -249,7 +178,7 @@ class ActiveIcarus(Icarus):
         if outcome is not None:  # the deterministic model: the last outcome
             return outcome(key)
         # the counts model keeps no single outcome: any earlier try counts as a different one
-        return (-1, math.nan, False) if key in self.world_model.pairs else None
+        return (-1, math.nan, False) if self.world_model.is_tried(key) else None
 
     def _record_training(self, logger) -> None:
         super()._record_training(logger)

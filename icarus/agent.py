@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -72,6 +72,9 @@ class Icarus(SB3Surface):
     tb_log_name = "Icarus"
     #: the hyperparameters' model (a subclass with more hyperparameters names its own)
     config_model = IcarusConfig
+    #: a subclass's own constructor keywords, set before it calls ``Icarus.__init__`` (which
+    #: validates them with the rest in :attr:`config_model`)
+    _more_hyperparameters: dict[str, Any] = {}
 
     def __init__(
         self,
@@ -93,8 +96,9 @@ class Icarus(SB3Surface):
         verbose: int = 0,
         tensorboard_log: str | None = None,
     ) -> None:
+        name = type(self).__name__
         if env is None:
-            raise ValueError("Icarus needs an environment; to use a saved agent without one, call Icarus.load(path)")
+            raise ValueError(f"{name} needs an environment; to use a saved agent without one, call {name}.load(path)")
         settings = check_arguments(
             self.config_model,
             dict(
@@ -110,6 +114,7 @@ class Icarus(SB3Surface):
                 untried_actions=untried_actions,
                 learning_rate_schedule=learning_rate_schedule,
                 discretizer=discretizer,
+                **self._more_hyperparameters,
             ),
         )
         self._build(env, settings, seed, verbose=verbose, tensorboard_log=tensorboard_log)
@@ -231,6 +236,12 @@ class Icarus(SB3Surface):
         self._previous_states: list[int | None] = []
 
     # Hooks for subclasses (icarus.active_agent) ------------------------------------------------
+    def allowed_actions(self, observation, state: int) -> Sequence[int] | None:
+        """The action indices (table columns) the policy may choose for ``observation``, whose table
+        row is ``state``; None: all of them (Icarus). Read by :meth:`act` and :meth:`predict`
+        alike, for the greedy choice and for exploration; a non-empty list when not None."""
+        return None
+
     def _read_env(self, env) -> None:
         """Read what the agent needs of ``env`` beyond its spaces (nothing, for Icarus)."""
 
@@ -249,7 +260,10 @@ class Icarus(SB3Surface):
         so an outside loop (the subsumption stack) drives the agent exactly as ``learn`` does.
         """
         state = self.interface.state(observation)
-        return self.interface.env_action(self.policy.act(state, previous_state, self.rngs["policy"])), state
+        action = self.policy.act(
+            state, previous_state, self.rngs["policy"], False, self.allowed_actions(observation, state)
+        )
+        return self.interface.env_action(action), state
 
     def observe(self, obs, action, reward: float, next_obs, terminated: bool, truncated: bool) -> int:
         """Learn from one real step: the exact update :meth:`learn` makes for each of its steps.
@@ -325,7 +339,8 @@ class Icarus(SB3Surface):
         (per observation) discards it, and ``state=None`` means no previous state. Without bias,
         ``state`` is ignored and None is returned. ``deterministic=True`` is greedy with ties to
         the lowest action index and draws no random numbers; otherwise epsilon-greedy with the
-        ``predict`` generator (never the one ``learn`` uses).
+        ``predict`` generator (never the one ``learn`` uses). Either way only the observation's
+        :meth:`allowed_actions` are candidates, as in :meth:`act`.
         """
         interface = self.interface
         rng = self.rngs["predict"]
@@ -333,7 +348,8 @@ class Icarus(SB3Surface):
         if not batch and (state is None or not self.bias_from_past_experience):
             # The common case (one observation, no previous state), without the batch bookkeeping.
             s = interface.state(observation)
-            action = np.int64(interface.env_action(self.policy.act(s, None, rng, deterministic)))
+            allowed = self.allowed_actions(observation, s)
+            action = np.int64(interface.env_action(self.policy.act(s, None, rng, deterministic, allowed)))
             return action, (np.array([s], dtype=np.int64) if self.bias_from_past_experience else None)
         observations = list(observation) if batch else [observation]
         states = [interface.state(o) for o in observations]
@@ -352,7 +368,11 @@ class Icarus(SB3Surface):
                     if p >= interface.n_states:
                         raise ValueError(f"state entry {p} is not a table row (0..{interface.n_states - 1})")
                     previous[i] = p
-        actions = [interface.env_action(self.policy.act(s, p, rng, deterministic)) for s, p in zip(states, previous)]
+        policy, allowed_actions = self.policy, self.allowed_actions
+        actions = [
+            interface.env_action(policy.act(s, p, rng, deterministic, allowed_actions(o, s)))
+            for o, s, p in zip(observations, states, previous)
+        ]
         out_state = np.array(states, dtype=np.int64) if self.bias_from_past_experience else None
         if batch:
             return np.array(actions, dtype=np.int64), out_state

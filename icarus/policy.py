@@ -21,12 +21,18 @@ bias) is shared by tried and never-tried actions, only the tried ones are candid
 never-tried action is chosen greedily only when it alone holds the best value or when no action of
 that state has been tried. Exploration still draws from all actions, so everything still gets tried.
 
+**Allowed actions**: an agent may withhold actions in a state (``allowed``, from
+:meth:`icarus.agent.Icarus.allowed_actions`; ActiveIcarus withholds driving in an aliased state);
+then both the greedy choice and exploration are over the allowed actions only.
+
 ``deterministic=True`` (evaluation) takes the greedy choice (with the same bias rule) and breaks
 ties by the lowest action index, like :func:`numpy.argmax`, so it draws no random numbers: the
 same table and observation always give the same action.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -67,13 +73,20 @@ class EpsilonGreedyPolicy:
                 return previous
         return state
 
-    def greedy_actions(self, state: int, previous: int | None = None) -> list[int]:
-        """All actions tied for the best value in :meth:`greedy_state`, in index order (with
-        ``avoid_untried``, only the tried ones among them when there are any)."""
+    def greedy_actions(
+        self, state: int, previous: int | None = None, allowed: Sequence[int] | None = None
+    ) -> list[int]:
+        """All actions tied for the best value in :meth:`greedy_state`, in index order (or in the
+        order of ``allowed``, when only those may be chosen); with ``avoid_untried``, only the
+        tried ones among them when there are any."""
         greedy = self.greedy_state(state, previous)
         row = self.q_table.row(greedy)
-        best = max(row)
-        ties = [action for action, value in enumerate(row) if value == best]
+        if allowed is None:
+            best = max(row)
+            ties = [action for action, value in enumerate(row) if value == best]
+        else:
+            best = max(row[a] for a in allowed)
+            ties = [a for a in allowed if row[a] == best]
         if self.avoid_untried and len(ties) > 1:
             count, start = self.model.count, greedy * self.q_table.n_actions
             tried = [action for action in ties if count[start + action]]
@@ -87,16 +100,21 @@ class EpsilonGreedyPolicy:
         previous: int | None,
         rng: np.random.Generator | None,
         deterministic: bool = False,
+        allowed: Sequence[int] | None = None,
     ) -> int:
         """An action index for ``state``, the previous state being ``previous`` (or None).
 
-        Draws ``rng.random()`` once, then (exploring, or breaking a tie) ``rng.integers`` once.
+        ``allowed`` (non-empty; None: all actions) limits the greedy choice and the exploring draw
+        to those actions (:meth:`icarus.agent.Icarus.allowed_actions`). Draws ``rng.random()``
+        once, then (exploring, or breaking a tie) ``rng.integers`` once.
         """
         if deterministic:
-            return self.greedy_actions(state, previous)[0]
+            return self.greedy_actions(state, previous, allowed)[0]
         if rng.random() < self.epsilon:
-            return int(rng.integers(self.q_table.n_actions))
-        ties = self.greedy_actions(state, previous)
+            if allowed is None:
+                return int(rng.integers(self.q_table.n_actions))
+            return int(allowed[int(rng.integers(len(allowed)))])
+        ties = self.greedy_actions(state, previous, allowed)
         if len(ties) == 1:
             return ties[0]
         return ties[int(rng.integers(len(ties)))]

@@ -130,3 +130,46 @@ def test_drives_the_active_multilane_task_and_is_deterministic():
     (q1, s1), (q2, s2) = run(), run()
     assert np.array_equal(q1, q2) and s1 == s2
     assert q1[:, 21:].any()  # the requests were learned
+
+
+def test_predict_applies_bias_from_past_experience():
+    # SAW_1 known, its best action RIGHT (0 + 0.5 (1 - 0) = 0.5); SAW_0 never tried: with bias,
+    # predict after SAW_1 takes RIGHT, the previous state's best; without a previous state the
+    # lowest tie, LEFT. (ActiveIcarus' own predict used to drop the previous state.)
+    a = agent(bias_from_past_experience=True)
+    saw_1 = np.array([1.0, 1.0], np.float32)
+    a.observe(saw_1, RIGHT, 1.0, saw_1, True, False)
+    previous = a.interface.state(saw_1)
+    action, state = a.predict(SAW_0, state=np.array([previous]), deterministic=True)
+    assert action == RIGHT and state.tolist() == [a.interface.state(SAW_0)]
+    assert a.predict(SAW_0, deterministic=True)[0] == LEFT
+    batch, states = a.predict(np.stack([SAW_0, SAW_0]), state=np.array([previous, -1]), deterministic=True)
+    assert batch.tolist() == [RIGHT, LEFT] and states.tolist() == [a.interface.state(SAW_0)] * 2
+
+
+def test_suppression_also_holds_for_a_batch_and_with_bias():
+    a = agent(bias_from_past_experience=True)
+    a.observe(UNSEEN, LEFT, 1.0, UNSEEN, True, False)
+    a.observe(UNSEEN, LEFT, -1.0, UNSEEN, True, False)  # state 0 suppressed (as above)
+    # UNSEEN may only look; SAW_0 (unknown) borrows state 0's best: RIGHT and LOOK tie at 0 above
+    # LEFT's -0.25, the lowest index is RIGHT.
+    actions, _ = a.predict(np.stack([UNSEEN, SAW_0]), state=np.array([0, 0]), deterministic=True)
+    assert actions.tolist() == [LOOK, RIGHT]
+
+
+def test_active_icarus_acts_and_predicts_through_icarus_with_only_its_own_keywords():
+    from icarus import Icarus
+
+    assert ActiveIcarus.act is Icarus.act and ActiveIcarus.predict is Icarus.predict
+    a = agent(initial_q=0.5, untried_actions="avoid", learning_rate_schedule="one_over_n", aliasing_count=2)
+    assert (a.initial_q, a.untried_actions, a.learning_rate_schedule, a.aliasing_count) == (
+        0.5,
+        "avoid",
+        "one_over_n",
+        2,
+    )
+    with pytest.raises(ValueError) as error:
+        ActiveIcarus(None)
+    assert str(error.value) == (
+        "ActiveIcarus needs an environment; to use a saved agent without one, call ActiveIcarus.load(path)"
+    )

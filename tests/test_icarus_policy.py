@@ -139,3 +139,24 @@ def test_predict_refuses_a_wrong_state_shape():
     agent = known_previous_state(bias=True)
     with pytest.raises(ValueError, match="state holds 2 entries for 1 observations"):
         agent.predict(1, state=np.array([0, 0]))
+
+
+class OddActionsOnly(Icarus):
+    """Icarus allowed only actions 1 and 3 in state 0 (everything elsewhere)."""
+
+    def allowed_actions(self, observation, state):
+        return [3, 1] if state == 0 else None
+
+
+def test_allowed_actions_limit_greedy_exploring_and_predicted_choices():
+    agent = OddActionsOnly(Spaces(), epsilon=0.0, seed=11)
+    agent.q_table.load_array(np.array([[9.0, 1.0, 5.0, 1.0]] + [[0.0] * 4] * 3))
+    # Greedy: the best allowed value is 1, tied between 3 and 1 (ties in the hook's order).
+    assert agent.predict(0, deterministic=True)[0] == 3
+    assert sorted(set(agent.act(0)[0] for _ in range(200))) == [1, 3]
+    assert agent.predict(1, deterministic=True)[0] == 0  # state 1: all actions
+    agent.epsilon = agent.policy.epsilon = 1.0
+    counts = np.bincount([agent.act(0)[0] for _ in range(4000)], minlength=4)
+    assert counts[0] == counts[2] == 0 and chi_square(counts[[1, 3]], [2000, 2000]) < CHI2_999[1]
+    batch, _ = agent.predict(np.array([0, 0, 0]))
+    assert set(batch.tolist()) <= {1, 3}
