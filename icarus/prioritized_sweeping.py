@@ -44,8 +44,8 @@ class PriorityQueue:
     most one live entry: it is never duplicated. Equal priorities pop lowest key first.
     :meth:`compact` drops stale entries; the planner calls it when they outnumber the live ones.
 
-    ``heap`` and ``entries`` are read and written directly by :class:`PrioritizedSweeping`'s sweep
-    loops, which inline :meth:`push` and :meth:`pop` for speed (measured: 2-tuples push and pop
+    ``heap`` and ``entries`` are read and written directly by :meth:`PrioritizedSweeping.sweep`,
+    which inlines :meth:`push` and :meth:`pop` for speed (measured: 2-tuples push and pop
     about a third faster than 3-tuples with an insertion counter).
     """
 
@@ -128,14 +128,9 @@ class PrioritizedSweeping:
         self.alpha = alpha
         self.delta = delta
         self.planning_limit = planning_limit
-        #: the tries per pair when the rate is ``max(alpha, 1/n)``, else None (the constant alpha)
-        self.counts = model.count if one_over_n else None
+        self.one_over_n = one_over_n
         self.queue = PriorityQueue()
-        if isinstance(model, DeterministicModel):
-            self.sweep = self._sweep_deterministic
-        elif isinstance(model, CountsModel):
-            self.sweep = self._sweep_expected
-        else:  # pragma: no cover - the two kinds are the only ones
+        if not isinstance(model, DeterministicModel | CountsModel):  # pragma: no cover - the only two kinds
             raise TypeError(f"no sweep for model {type(model).__name__}")
 
     def learn(self, key: int, next_state: int, reward: float, terminal: bool) -> int:
@@ -150,23 +145,32 @@ class PrioritizedSweeping:
             self.queue.push(key, e)
         return self.sweep(self.planning_limit)
 
-    def _sweep_deterministic(self, limit: int) -> int:
-        """Up to ``limit`` queue pops with backups ``r + discount * V(y)`` (deterministic model)."""
+    def sweep(self, limit: int) -> int:
+        """Up to ``limit`` queue pops, each a backup of the popped pair and a re-prioritisation of
+        its state's predecessors; returns the number of updates made.
+
+        One loop for both models, with :class:`PriorityQueue`'s push and pop and
+        :meth:`QTable.update` inlined for speed (``benchmarks/planning_speed.py``). The backups
+        are the model's ``target`` written out: the deterministic model's ``r + discount * V(y)``,
+        or the counts model's expectation. A deterministic predecessor link holds the transition's
+        reward, so its backup is ``r + gamma * v`` (linked transitions are non-terminal); a counts
+        predecessor is backed up in full. The model kind is tested once per pop, not per
+        predecessor, so each kind's inner loop is as short as it can be.
+        """
         q = self.q_table
         values, state_values, n_actions = q.values, q.state_values, q.n_actions
         model = self.model
-        reward, discount, next_state, predecessors = (
-            model.reward,
-            model.discount,
-            model.next_state,
-            model.predecessors,
-        )
-        gamma = model.gamma
+        reward, predecessors, gamma = model.reward, model.predecessors, model.gamma
+        expected = isinstance(model, CountsModel)
+        successors = model.successors if expected else None
+        discount = None if expected else model.discount
+        next_state = None if expected else model.next_state
         queue = self.queue
         heap, entries = queue.heap, queue.entries
         get = entries.get
         heappop, heappush = heapq.heappop, heapq.heappush
-        alpha, delta, counts = self.alpha, self.delta, self.counts
+        alpha, delta = self.alpha, self.delta
+        counts = model.count if self.one_over_n else None  # the tries per pair, for max(alpha, 1/n)
         # Stale entries are dropped whenever they make up more than half the heap.
         compact = queue.compact
         cap = 2 * len(entries) + 1024
@@ -180,66 +184,12 @@ class PrioritizedSweeping:
             if len(heap) > cap:
                 compact()
                 cap = 2 * len(heap) + 1024
-            rate = alpha
-            if counts is not None:
-                rate = 1.0 / counts[key]
-                if rate < alpha:
-                    rate = alpha
-            old = values[key]
-            new = old + rate * (reward[key] + discount[key] * state_values[next_state[key]] - old)
-            values[key] = new
-            done += 1
-            state = key // n_actions
-            v = state_values[state]
-            if new > v:
-                state_values[state] = v = new
-            elif old == v and new < old:
-                start = state * n_actions
-                state_values[state] = v = max(values[start : start + n_actions])
-            preds = predecessors[state]
-            if preds:
-                # Each predecessor's current outcome is a non-terminal step to `state` with the
-                # reward stored in the link, so its backup is r + gamma * v.
-                gv = gamma * v
-                for p, r in preds.items():
-                    e = r + gv - values[p]
-                    if e < 0.0:
-                        e = -e
-                    if e > delta:
-                        current = get(p)
-                        if current is None or e > -current[0]:
-                            entry = (-e, p)
-                            entries[p] = entry
-                            heappush(heap, entry)
-        return done
-
-    def _sweep_expected(self, limit: int) -> int:
-        """Up to ``limit`` queue pops with expected backups (counts model)."""
-        q = self.q_table
-        values, state_values, n_actions = q.values, q.state_values, q.n_actions
-        model = self.model
-        reward, successors, predecessors = model.reward, model.successors, model.predecessors
-        queue = self.queue
-        heap, entries = queue.heap, queue.entries
-        get = entries.get
-        heappop, heappush = heapq.heappop, heapq.heappush
-        alpha, delta, counts = self.alpha, self.delta, self.counts
-        # Stale entries are dropped whenever they make up more than half the heap.
-        compact = queue.compact
-        cap = 2 * len(entries) + 1024
-        done = 0
-        while done < limit and entries:
-            entry = heappop(heap)
-            key = entry[1]
-            if get(key) is not entry:
-                continue
-            del entries[key]
-            if len(heap) > cap:
-                compact()
-                cap = 2 * len(heap) + 1024
-            target = reward[key]
-            for y, w in successors[key]:
-                target += w * state_values[y]
+            if expected:
+                target = reward[key]
+                for y, w in successors[key]:
+                    target += w * state_values[y]
+            else:
+                target = reward[key] + discount[key] * state_values[next_state[key]]
             rate = alpha
             if counts is not None:
                 rate = 1.0 / counts[key]
@@ -252,17 +202,31 @@ class PrioritizedSweeping:
             state = key // n_actions
             v = state_values[state]
             if new > v:
-                state_values[state] = new
+                state_values[state] = v = new
             elif old == v and new < old:
                 start = state * n_actions
-                state_values[state] = max(values[start : start + n_actions])
+                state_values[state] = v = max(values[start : start + n_actions])
             preds = predecessors[state]
-            if preds:
+            if not preds:
+                continue
+            if expected:
                 for p in preds:
-                    target = reward[p]
+                    e = reward[p]
                     for y, w in successors[p]:
-                        target += w * state_values[y]
-                    e = target - values[p]
+                        e += w * state_values[y]
+                    e -= values[p]
+                    if e < 0.0:
+                        e = -e
+                    if e > delta:
+                        current = get(p)
+                        if current is None or e > -current[0]:
+                            entry = (-e, p)
+                            entries[p] = entry
+                            heappush(heap, entry)
+            else:
+                gv = gamma * v
+                for p, r in preds.items():
+                    e = r + gv - values[p]
                     if e < 0.0:
                         e = -e
                     if e > delta:
