@@ -185,23 +185,32 @@ class ActiveIcarus(Icarus):
         logger.record("train/suppressed_states", len(self.suppressed))
 
     # Persistence -----------------------------------------------------------------------------
-    def _save_more(self, header: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+    def _save_more(self, header: dict[str, Any]) -> None:
         header["active_perception"] = {
             "perceptual_actions": list(self.perceptual_actions),
             "request_percepts": {str(a): p for a, p in self._request_percepts.items()},
             "none_reading": self.none_reading,
             "max_requests": self.max_requests,
         }
-        arrays["suppressed"] = np.array(sorted(self.suppressed), dtype=np.int64)
-        states = sorted(self.inconsistencies)
-        arrays["inconsistent_states"] = np.array(states, dtype=np.int64)
-        arrays["inconsistent_counts"] = np.array([self.inconsistencies[s] for s in states], dtype=np.int64)
 
-    def _load_more(self, header: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+    def _load_more(self, header: dict[str, Any]) -> None:
         a = header["active_perception"]
         names = list(self.interface.discretizer.percept_names)
         reads = {int(k): v for k, v in a["request_percepts"].items()}
         self._set_requests(names, a["perceptual_actions"], reads, float(a["none_reading"]), int(a["max_requests"]))
+
+    def _more_parameters(self) -> dict[str, np.ndarray]:
+        """The suppressed states and the inconsistencies counted per state."""
+        states = sorted(self.inconsistencies)
+        return {
+            "suppressed": np.array(sorted(self.suppressed), dtype=np.int64),
+            "inconsistent_states": np.array(states, dtype=np.int64),
+            "inconsistent_counts": np.array([self.inconsistencies[s] for s in states], dtype=np.int64),
+        }
+
+    def _set_more_parameters(self, arrays: dict[str, np.ndarray]) -> None:
+        if "suppressed" not in arrays:  # (set_parameters gives all three or none)
+            return
         self.suppressed = set(arrays["suppressed"].tolist())
         counts = zip(arrays["inconsistent_states"].tolist(), arrays["inconsistent_counts"].tolist())
         self.inconsistencies = {int(s): int(c) for s, c in counts}

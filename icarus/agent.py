@@ -22,22 +22,56 @@ import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from icarus import __version__
 from icarus.config import DEFAULTS, IcarusConfig, check_arguments, check_seed
 from icarus.dyna import DynaQ, OneStepQLearning
-from icarus.errors import validate_model
+from icarus.errors import short_repr, validate_model
 from icarus.interface import BinSpec, EnvironmentInterface
 from icarus.policy import EpsilonGreedyPolicy
 from icarus.prioritized_sweeping import PrioritizedSweeping
 from icarus.q_table import QTable
-from icarus.save_file import check_arrays, read_agent_file, rebuilding, write_agent_file
+from icarus.save_file import check_arrays, read_agent_file, rebuilding, save_path, write_agent_file
 from icarus.sb3_surface import SB3Surface
 from icarus.world_model import make_world_model
 
 #: Names of the generators spawned from the seed, in spawn order.
 RNG_STREAMS = ("policy", "planning", "predict")
+#: Icarus' one policy, by the name SB3's first argument takes: the Q-table with epsilon-greedy choice
+TABULAR_POLICY = "TabularPolicy"
+#: SB3's network policies, refused with a pointer to TABULAR_POLICY
+DEEP_POLICIES = ("MlpPolicy", "CnnPolicy", "MultiInputPolicy")
+
+
+def make_env(env_id: str, verbose: Any = 0):
+    """``gym.make(env_id)`` as SB3 makes an env given by name; one-line ``ValueError`` if unregistered
+    (Icarus imports no env package: the registering is the caller's, as with any gymnasium id)."""
+    if env_id not in gym.registry:
+        raise ValueError(
+            f"no gymnasium environment {env_id!r} is registered; for the Pharos/R ids (pharos-accel-v0, ...) "
+            "run `import envs` first"
+        )
+    if isinstance(verbose, int) and verbose >= 1:  # (a bad verbose is refused by the surface afterwards)
+        print(f"Creating environment from the given name '{env_id}'")
+    return gym.make(env_id)
+
+
+def parameter_group(name: str) -> str:
+    """The arrays set together with parameter ``name``: ``q``, ``model``, ``queue`` or a subclass's (``more``)."""
+    group = name.split(".", 1)[0]
+    return group if group in ("q", "model", "queue") else "more"
+
+
+def unknown_policy_or_env(value: str, name: str, could_be_env: bool) -> str:
+    """The error for a first argument that is neither a policy name nor (when it may be) an env id."""
+    if could_be_env:
+        return (
+            f"{value!r} is neither a policy ({TABULAR_POLICY!r}) nor a registered gymnasium id; "
+            "for the Pharos/R ids (pharos-accel-v0, ...) run `import envs` first"
+        )
+    return f"unknown policy {value!r}: {name} takes {TABULAR_POLICY!r}"
 
 
 class Icarus(SB3Surface):
@@ -46,9 +80,14 @@ class Icarus(SB3Surface):
     Each hyperparameter's default and its source are in :class:`icarus.config.IcarusConfig`,
     which validates them (one set of bounds for direct calls and experiment files).
 
+    :param policy: SB3's first argument: ``"TabularPolicy"`` (Icarus' only policy, the table), or
+        left out: ``Icarus(env)``, ``Icarus(env=env)`` and ``Icarus("TabularPolicy", env)`` are
+        the same agent. A string that is no policy name but a registered gymnasium id, with no
+        ``env``, is the env id (``Icarus("pharos-accel-v0")``)
     :param env: a gymnasium env or SB3 ``VecEnv`` with a ``Discrete`` action space and ``Discrete``
         or 1-D ``Box`` observations (the latter need ``discretizer`` unless the env has a
-        ``default_discretizer``, as the Pharos/R envs do); None only inside ``load``
+        ``default_discretizer``, as the Pharos/R envs do), or a registered gymnasium id, made with
+        ``gym.make`` as SB3 does (``import envs`` registers the Pharos/R ids)
     :param alpha: learning rate of every Q update, in (0, 1]
     :param gamma: discount factor, in [0, 1]
     :param epsilon: probability of a uniformly random action (the paper's 10%)
@@ -78,7 +117,8 @@ class Icarus(SB3Surface):
 
     def __init__(
         self,
-        env,
+        policy: Any = None,
+        env: Any = None,
         *,
         alpha: float = DEFAULTS.alpha,
         gamma: float = DEFAULTS.gamma,
@@ -96,9 +136,6 @@ class Icarus(SB3Surface):
         verbose: int = 0,
         tensorboard_log: str | None = None,
     ) -> None:
-        name = type(self).__name__
-        if env is None:
-            raise ValueError(f"{name} needs an environment; to use a saved agent without one, call {name}.load(path)")
         settings = check_arguments(
             self.config_model,
             dict(
@@ -117,7 +154,32 @@ class Icarus(SB3Surface):
                 **self._more_hyperparameters,
             ),
         )
+        env = self._resolve_env(policy, env, verbose)
         self._build(env, settings, seed, verbose=verbose, tensorboard_log=tensorboard_log)
+
+    def _resolve_env(self, policy: Any, env: Any, verbose: Any) -> Any:
+        """The env of SB3's ``(policy, env)`` calling styles (see the class docstring), made from
+        its id if it is a string; one-line ``ValueError`` for a policy Icarus does not have."""
+        name = type(self).__name__
+        if isinstance(policy, str):
+            if policy in DEEP_POLICIES:
+                raise ValueError(
+                    f"{name} is tabular and has no {policy!r}: pass {TABULAR_POLICY!r} (or only the env), "
+                    f"e.g. {name}({TABULAR_POLICY!r}, env)"
+                )
+            if policy != TABULAR_POLICY:
+                if env is not None or policy not in gym.registry:
+                    raise ValueError(unknown_policy_or_env(policy, name, env is None))
+                env = policy  # an env id in the policy's place
+        elif policy is not None:
+            if env is not None:
+                raise ValueError(f"policy must be {TABULAR_POLICY!r}, got {short_repr(policy)}")
+            env = policy  # Icarus(env)
+        if env is None:
+            raise ValueError(f"{name} needs an environment; to use a saved agent without one, call {name}.load(path)")
+        if isinstance(env, str):
+            env = make_env(env, verbose)
+        return env
 
     def _build(
         self, env, settings: IcarusConfig, seed: int | None, *, verbose: int, tensorboard_log: str | None
@@ -245,11 +307,18 @@ class Icarus(SB3Surface):
     def _read_env(self, env) -> None:
         """Read what the agent needs of ``env`` beyond its spaces (nothing, for Icarus)."""
 
-    def _save_more(self, header: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
-        """Add a subclass's own state to a save file's header and arrays (nothing, for Icarus)."""
+    def _save_more(self, header: dict[str, Any]) -> None:
+        """Add a subclass's own settings to a save file's header (nothing, for Icarus)."""
 
-    def _load_more(self, header: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+    def _load_more(self, header: dict[str, Any]) -> None:
         """Restore what :meth:`_save_more` added (nothing, for Icarus)."""
+
+    def _more_parameters(self) -> dict[str, np.ndarray]:
+        """A subclass's own learned arrays, for :meth:`get_parameters` and the save file (none, for Icarus)."""
+        return {}
+
+    def _set_more_parameters(self, arrays: dict[str, np.ndarray]) -> None:
+        """Restore what :meth:`_more_parameters` gave, when ``arrays`` holds it (nothing, for Icarus)."""
 
     # Acting and learning --------------------------------------------------------------------
     def act(self, observation, previous_state: int | None = None) -> tuple[int, int]:
@@ -384,7 +453,8 @@ class Icarus(SB3Surface):
         return {**self.settings.model_dump(mode="json"), "seed": self.seed}
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write everything to one file atomically (:mod:`icarus.save_file`).
+        """Write everything to one file atomically (:mod:`icarus.save_file`); ``.npz`` is appended
+        to a path without a suffix (as SB3 appends ``.zip``).
 
         The file holds the Q-table, world model, priority queue, discretiser, hyperparameters,
         counters, generator states and learn()'s position in the episodes, so that ``load`` with
@@ -403,16 +473,94 @@ class Icarus(SB3Surface):
             "previous_states": list(self._previous_states) if running else None,
             "env_seeded": self._env_seeded,
         }
+        arrays = self.get_parameters()
+        if running:
+            arrays["last_obs"] = np.asarray(self._last_obs)
+        self._save_more(header)
+        write_agent_file(save_path(path), header, arrays)
+
+    def get_parameters(self) -> dict[str, np.ndarray]:
+        """What the agent has learned, as arrays (SB3's ``get_parameters``, with tables for tensors).
+
+        ``"q"``: the Q-table, shape (n_states, n_actions); ``"model.*"``: the world model
+        (``model.pairs``, the tried pairs' keys ``state * n_actions + action``, and per pair its
+        outcome: ``model.next_state``/``reward``/``terminal`` for the deterministic model,
+        ``model.reward`` (mean), ``model.outcome_*`` for the counts model; ``model.count``, the
+        tries; ``model.pred_*``, the predecessor links); ``"queue.keys"``/``"queue.priorities"``:
+        prioritized sweeping's pending updates; a subclass adds its own (ActiveIcarus: the
+        suppressed states). These are the save file's arrays; copies, so changing them changes
+        nothing until :meth:`set_parameters`.
+        """
         arrays = {"q": self.q_table.to_array()}
         arrays.update({f"model.{name}": a for name, a in self.world_model.to_arrays().items()})
         if isinstance(self.learner, PrioritizedSweeping):
             items = self.learner.queue.items()
             arrays["queue.keys"] = np.array([k for k, _ in items], dtype=np.int64)
             arrays["queue.priorities"] = np.array([p for _, p in items], dtype=np.float64)
-        if running:
-            arrays["last_obs"] = np.asarray(self._last_obs)
-        self._save_more(header, arrays)
-        write_agent_file(path, header, arrays)
+        arrays.update(self._more_parameters())
+        return arrays
+
+    def set_parameters(
+        self, load_path_or_dict: str | os.PathLike | Mapping[str, Any], exact_match: bool = True
+    ) -> None:
+        """Replace what the agent has learned by :meth:`get_parameters`' arrays, or a save file's (SB3's).
+
+        Hyperparameters, counters and generators stay. ``exact_match=True`` (SB3's default) needs
+        every array; ``False`` replaces only the groups given (``q``, ``model.*``, ``queue.*``,
+        a subclass's), each group whole. ``ValueError`` for an array this agent does not have, a
+        missing one, or one that does not fit the table (shape, range, non-finite values).
+        """
+        if isinstance(load_path_or_dict, Mapping):
+            arrays = {str(k): np.asarray(v) for k, v in load_path_or_dict.items()}
+        else:
+            arrays = read_agent_file(save_path(load_path_or_dict, reading=True))[1]
+            arrays.pop("last_obs", None)
+        names = set(self.get_parameters())
+        unknown = sorted(set(arrays) - names)
+        if unknown:
+            raise ValueError(f"no parameter {unknown[0]!r} in this agent; its parameters: {', '.join(sorted(names))}")
+        required = names - self._optional_parameters()
+        missing = sorted(required - set(arrays))
+        if exact_match and missing:
+            raise ValueError(f"parameter {missing[0]!r} missing (exact_match=True needs all of them)")
+        given_groups = {parameter_group(name) for name in arrays}
+        partial = [name for name in missing if parameter_group(name) in given_groups]
+        if partial:
+            group = parameter_group(partial[0])
+            label = type(self).__name__ if group == "more" else group
+            raise ValueError(f"parameter {partial[0]!r} missing: the {label} arrays go together")
+        try:
+            self._set_parameter_arrays(arrays)
+        except (ValueError, KeyError, IndexError, TypeError) as error:
+            raise ValueError(f"invalid parameters: {error}") from None
+
+    def _optional_parameters(self) -> set[str]:
+        """Parameters that may be left out even with ``exact_match`` (older files lack them)."""
+        return {f"model.{name}" for name in self.world_model.optional_arrays}
+
+    def _set_parameter_arrays(self, arrays: dict[str, np.ndarray]) -> None:
+        """Load the groups of :meth:`get_parameters` present in ``arrays``, all checked before any is
+        changed."""
+        n_states, n_actions = self.interface.n_states, self.interface.n_actions
+        check_arrays(arrays, n_states=n_states, n_actions=n_actions)
+        q = arrays.get("q")
+        if q is not None:
+            if q.shape != (n_states, n_actions):
+                raise ValueError(f"its Q-table has shape {q.shape}, expected {(n_states, n_actions)}")
+            if not np.all(np.isfinite(q)):
+                raise ValueError("its Q-table holds values that are not finite numbers")
+        model = {k.removeprefix("model."): a for k, a in arrays.items() if k.startswith("model.")}
+        loaded = None
+        if model:
+            loaded = make_world_model(self.model, n_states, n_actions, self.gamma)
+            loaded.load_arrays(model)
+        if q is not None:
+            self.q_table.load_array(q)
+        if loaded is not None:
+            self.world_model.adopt(loaded)
+        if "queue.keys" in arrays:
+            self.learner.queue.restore(list(zip(arrays["queue.keys"].tolist(), arrays["queue.priorities"].tolist())))
+        self._set_more_parameters(arrays)
 
     @classmethod
     def load(
@@ -424,13 +572,15 @@ class Icarus(SB3Surface):
         verbose: int = 0,
         tensorboard_log: str | None = None,
     ) -> Icarus:
-        """The agent saved at ``path``; ``ValueError`` naming the file if it is not a valid save.
+        """The agent saved at ``path`` (or ``path.npz``, as SB3 tries ``.zip``); ``ValueError``
+        naming the file if it is not a valid save.
 
         With ``env`` (checked to have the saved spaces) the agent can ``learn``; without, only
         ``predict``. ``force_reset=True`` (SB3's default) starts new episodes at the next
         ``learn``; ``False`` continues the saved ones, which is right only when ``env`` is the
         very environment the agent was running on, in the state it had at ``save``.
         """
+        path = save_path(path, reading=True)
         header, arrays = read_agent_file(path)
         with rebuilding(os.fspath(path), "Icarus save file"):
             agent = cls.__new__(cls)
@@ -439,19 +589,12 @@ class Icarus(SB3Surface):
             seed = check_seed(hyper.pop("seed"))
             settings = check_arguments(cls.config_model, {**hyper, "discretizer": interface.discretizer_spec()})
             agent._setup(interface, settings, seed)
-            check_arrays(arrays, n_states=interface.n_states, n_actions=interface.n_actions)
-            q = arrays["q"]
-            if not np.all(np.isfinite(q)):
-                raise ValueError("its Q-table holds values that are not finite numbers")
-            agent.q_table.load_array(q)
-            agent.world_model.load_arrays(
-                {k.removeprefix("model."): a for k, a in arrays.items() if k.startswith("model.")}
-            )
-            if isinstance(agent.learner, PrioritizedSweeping):
-                agent.learner.queue.restore(
-                    list(zip(arrays["queue.keys"].tolist(), arrays["queue.priorities"].tolist()))
-                )
-            agent._load_more(header, arrays)
+            agent._load_more(header)
+            required = set(agent.get_parameters()) - agent._optional_parameters()
+            missing = sorted(required - set(arrays))
+            if missing:
+                raise KeyError(missing[0])
+            agent._set_parameter_arrays(arrays)
             for stream, state in header["rng_states"].items():
                 agent.rngs[stream].bit_generator.state = state
             agent._init_surface(None, seed=seed, verbose=verbose, tensorboard_log=tensorboard_log)

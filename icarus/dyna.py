@@ -32,14 +32,13 @@ class OneStepQLearning:
         self.model = model
         self.alpha = alpha
         self.gamma = gamma
-        #: the tries per pair when the rate is ``max(alpha, 1/n)``, else None (the constant alpha)
-        self.counts = model.count if one_over_n else None
+        self.one_over_n = one_over_n
 
     def rate(self, key: int) -> float:
         """The learning rate of pair ``key``'s next update: alpha, or ``max(alpha, 1/n)``."""
-        if self.counts is None:
+        if not self.one_over_n:
             return self.alpha
-        return max(self.alpha, 1.0 / self.counts[key])
+        return max(self.alpha, 1.0 / self.model.count[key])
 
     def learn(self, key: int, next_state: int, reward: float, terminal: bool) -> int:
         """The direct update for the real tuple; returns the number of Q updates made (1)."""

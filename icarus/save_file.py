@@ -18,17 +18,30 @@ import json
 import os
 import zipfile
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from icarus.atomic import atomic_write
 
+#: the suffix ``save`` appends to a path without one, and ``load`` tries (SB3 does so with .zip)
+SUFFIX = ".npz"
 FORMAT = "icarus-agent"
 VERSION = 2
 #: versions this code reads: 1 (before VecEnvs: one episode position) and 2 (one per sub-env)
 READABLE_VERSIONS = (1, 2)
 HEADER = "header"
+
+
+def save_path(path: str | os.PathLike, *, reading: bool = False) -> Path:
+    """Where a save of ``path`` goes: ``path`` with :data:`SUFFIX` appended when it has no suffix;
+    ``reading``: ``path`` itself when it exists, else ``path`` + :data:`SUFFIX` when that exists."""
+    path = Path(path)
+    if reading:
+        other = Path(f"{path}{SUFFIX}")
+        return other if not path.exists() and path.suffix != SUFFIX and other.exists() else path
+    return path if path.suffix else path.with_name(path.name + SUFFIX)
 
 
 def write_agent_file(path: str | os.PathLike, header: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:

@@ -38,6 +38,8 @@ class WorldModel:
     """What both model kinds share: the tried pairs, the known states, the predecessor sets."""
 
     kind = ""
+    #: arrays :meth:`load_arrays` does without (those files saved before them lack)
+    optional_arrays: tuple[str, ...] = ()
 
     def __init__(self, n_states: int, n_actions: int, gamma: float) -> None:
         self.n_states = n_states
@@ -51,6 +53,13 @@ class WorldModel:
         self.predecessors: list[dict[int, None] | None] = [None] * n_states
         #: ``count[k]``: real tries of pair ``k``
         self.count: list[int] = [0] * (n_states * n_actions)
+
+    def adopt(self, other: WorldModel) -> None:
+        """Take ``other``'s contents (same kind and size) in place of this model's own, keeping this
+        object, which the learners and the policy hold (its lists are replaced: read them through it)."""
+        if type(other) is not type(self) or (other.n_states, other.n_actions) != (self.n_states, self.n_actions):
+            raise ValueError(f"cannot adopt a {other.kind} model of {other.n_states} x {other.n_actions} pairs")
+        self.__dict__.update(other.__dict__)
 
     def is_known(self, state: int) -> bool:
         return bool(self.known[state])
@@ -124,6 +133,7 @@ class DeterministicModel(WorldModel):
     """
 
     kind = "deterministic"
+    optional_arrays = ("count",)  # one try per tried pair without it
 
     def __init__(self, n_states: int, n_actions: int, gamma: float) -> None:
         super().__init__(n_states, n_actions, gamma)

@@ -173,3 +173,19 @@ def test_active_icarus_acts_and_predicts_through_icarus_with_only_its_own_keywor
     assert str(error.value) == (
         "ActiveIcarus needs an environment; to use a saved agent without one, call ActiveIcarus.load(path)"
     )
+
+
+def test_the_suppressed_states_are_parameters():
+    a = agent()
+    a.observe(UNSEEN, LEFT, 1.0, UNSEEN, True, False)
+    a.observe(UNSEEN, LEFT, -1.0, UNSEEN, True, False)  # state 0 suppressed (as above)
+    params = a.get_parameters()
+    assert params["suppressed"].tolist() == [0]
+    assert (params["inconsistent_states"].tolist(), params["inconsistent_counts"].tolist()) == ([0], [1])
+    b = agent()
+    b.set_parameters(params)
+    assert b.suppressed == {0} and b.inconsistencies == {0: 1} and b.q_table.row(0) == [-0.25, 0.0, 0.0]
+    assert b.predict(UNSEEN, deterministic=True)[0] == LOOK
+    with pytest.raises(ValueError) as error:
+        agent().set_parameters({"suppressed": params["suppressed"]}, exact_match=False)
+    assert str(error.value) == "parameter 'inconsistent_counts' missing: the ActiveIcarus arrays go together"

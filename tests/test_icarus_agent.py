@@ -89,7 +89,7 @@ def test_config_defaults_are_the_constructors():
     parameters = inspect.signature(Icarus).parameters
     for name, field in IcarusConfig.model_fields.items():
         assert parameters[name].default == field.default, name
-    assert set(IcarusConfig.model_fields) == set(parameters) - {"env", "seed", "verbose", "tensorboard_log"}
+    assert set(IcarusConfig.model_fields) == set(parameters) - {"policy", "env", "seed", "verbose", "tensorboard_log"}
 
 
 def test_from_config_builds_the_agent_with_discretizer_specs():
