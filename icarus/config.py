@@ -31,6 +31,10 @@ from pydantic import BaseModel, Discriminator, Field, Tag, field_validator, mode
 from icarus.world_model import MODEL_KINDS
 from icarus_common.errors import Integer, Real, StrictModel, validate_model
 
+MAX_INITIAL_Q = 1e9
+"""Largest initial Q-value magnitude: a return of rewards bounded by the envs' 1e6 a step (their largest
+reward weight) reaches 1e9 only for gamma = 0.999, so no start needs more, and sums stay far from overflow."""
+
 PLANNING_METHODS = ("prioritized_sweeping", "dyna", "none")
 UNTRIED_ACTIONS = ("value", "avoid")
 LEARNING_RATE_SCHEDULES = ("constant", "one_over_n")
@@ -133,6 +137,8 @@ class IcarusConfig(StrictModel):
     )
     initial_q: Real = Field(
         0.0,
+        ge=-MAX_INITIAL_Q,
+        le=MAX_INITIAL_Q,
         description="the value every Q(x, a) starts at, so also V(x) of a state never tried. 0: the paper's "
         "Figure 1, step 1 (the paper never uses another); above the returns it is optimistic (Sutton & Barto "
         "2018, section 2.6)",

@@ -77,6 +77,17 @@ def test_the_quick_start_python_block_runs_with_a_small_budget(tmp_path, monkeyp
     assert re.fullmatch(r"lap time \d+\.\d s, crashed: (True|False)\n", capsys.readouterr().out)
 
 
+def test_sb3s_getting_started_snippet_runs_with_icarus(tmp_path, monkeypatch):
+    """The README's SB3 snippet (DQN replaced by Icarus, as SB3's getting-started page writes it)."""
+    (block,) = python_blocks(section("From Stable-Baselines3"))
+    assert 'Icarus("TabularPolicy", "pharos-accel-v0", verbose=1)' in block
+    monkeypatch.chdir(tmp_path)
+    namespace = {}
+    exec(compile(block.replace("2_000", "300"), "README.md SB3 snippet", "exec"), namespace)
+    assert (tmp_path / "icarus_accel.npz").is_file()
+    assert namespace["q"].ndim == 2 and namespace["q"].shape[1] == 7
+
+
 def test_the_quick_start_cli_path_trains_evaluates_and_plots(tmp_path, monkeypatch, capsys):
     """The quick start's commands as written (train on a 2-lap budget), from a folder holding the configs."""
     (block,) = re.findall(r"```bash\n(.*?)```", section("Quick start"), flags=re.S)

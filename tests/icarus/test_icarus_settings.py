@@ -287,9 +287,10 @@ def test_dyna_planning_updates_use_the_schedule(schedule):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"initial_q": float("nan")}, "initial_q must be finite, got nan"),
-        ({"initial_q": float("-inf")}, "initial_q must be finite, got -inf"),
-        ({"initial_q": "1"}, "initial_q must be a number, got '1'"),
+        ({"initial_q": float("nan")}, "initial_q must be a finite number in [-1000000000, 1000000000], got nan"),
+        ({"initial_q": float("-inf")}, "initial_q must be a finite number in [-1000000000, 1000000000], got -inf"),
+        ({"initial_q": "1"}, "initial_q must be a finite number in [-1000000000, 1000000000], got '1'"),
+        ({"initial_q": 1e308}, "initial_q must be in [-1000000000, 1000000000], got 1e+308"),
         ({"untried_actions": "never"}, "untried_actions must be one of 'value', 'avoid', got 'never'"),
         (
             {"learning_rate_schedule": "1/n"},

@@ -21,7 +21,7 @@ import pytest
 
 from icarus_common.errors import UserError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DEEP = b"[" * 100_000 + b"]" * 100_000
 HUGE = 10**13  # elements: 72.8 TiB of float64
 RANDOM = np.random.default_rng(2024).bytes(4096)
