@@ -1,5 +1,5 @@
 # Every method on the paper's acceleration task: the same env, seeds and budget.
-#   icarus compare configs/compare_accel.yaml
+#   icarus compare configs/compare_accel.yaml   # -> runs/compare_accel (committed: results/compare_accel)
 name: compare_accel
 env:
   id: pharos-accel-v0

@@ -2,7 +2,7 @@
 # 30..60 ft/s) in half of the laps, drawn from the lap's seed, and a reward whose return ranks laps.
 # Training laps and evaluation laps come from disjoint seed streams (lab/run/seeding.py); the final
 # figures are on 20 held-out laps per run, judged per lap against the rule-based driver on the same lap.
-#   python -m lab.cli compare configs/compare_accel_v1.yaml --out results/compare_accel_v1
+#   icarus compare configs/compare_accel_v1.yaml   # -> runs/compare_accel_v1 (committed: results/compare_accel_v1)
 name: compare_accel_v1
 env:
   id: pharos-accel-v1

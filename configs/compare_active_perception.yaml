@@ -4,8 +4,9 @@
 # and dynamics; requests as actions, up to 3 per decision at -0.01 each) with Lion-style suppression
 # of inconsistent internal states and without it. The budget counts every env step, requests included.
 # The rule-based driver on pharos-multilane-v1 is the reference for good driving (lap by lap).
-#   nice -n 5 python -m lab.cli compare configs/compare_active_perception.yaml --out results/active_perception --workers 1
-# then: nice -n 5 python -m lab.experiments.active_perception.report results/active_perception --laps 5 --stack-budget 20000
+#   nice -n 5 icarus compare configs/compare_active_perception.yaml --out runs/active_perception --workers 1
+# then: nice -n 5 python -m lab.experiments.active_perception.report runs/active_perception --laps 5 --stack-budget 20000
+# (committed tables and summaries, no run folders: results/active_perception/)
 name: compare_active_perception
 env:
   id: pharos-multilane-v1

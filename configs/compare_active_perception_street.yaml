@@ -8,8 +8,9 @@
 # it. The budget counts every env step, requests included (compare_street's 30,000). The rule-based
 # expert is the reference for good driving: a lap within 5% of its time on the same street, with no
 # collision and no violation.
-#   nice -n 10 python -m lab.cli compare configs/compare_active_perception_street.yaml --out results/active_perception_street --workers 1
-# then: nice -n 10 python -m lab.experiments.active_perception.report results/active_perception_street --laps 5
+#   nice -n 10 icarus compare configs/compare_active_perception_street.yaml --out runs/active_perception_street --workers 1
+# then: nice -n 10 python -m lab.experiments.active_perception.report runs/active_perception_street --laps 5
+# (committed tables and summaries, no run folders: results/active_perception_street/)
 name: compare_active_perception_street
 env:
   id: pharos-street-v0

@@ -2,8 +2,8 @@
 # module) against monolithic Icarus on the 21 joint commands (same bins over the union of the
 # stack's percepts), DQN on the 21 commands and the rule-based driver (IDM + MOBIL, the reference
 # for "good driving"). Same env, seeds and budget for all, measured by lab/experiments/comparison.py.
-#   icarus compare configs/compare_multilane.yaml
-#   icarus compare configs/compare_multilane.yaml --seeds 4 --budget 20000 --out results/compare_multilane-quick
+#   icarus compare configs/compare_multilane.yaml        # -> runs/compare_multilane (committed: results/compare_multilane)
+#   icarus compare configs/compare_multilane.yaml --seeds 4 --budget 20000 --out runs/compare_multilane-quick
 name: compare_multilane
 env:
   id: pharos-multilane-v0

@@ -6,7 +6,7 @@
 # The tuned Icarus and DQN run beside the defaults: each tuned by an Optuna study of 8 trials
 # at this budget (configs/tune_*_multilane_v1.yaml, results/tune/*_multilane_v1/), on seeds 1000.. and
 # laps these runs never see.
-#   python -m lab.cli compare configs/compare_multilane_v1.yaml --out results/compare_multilane_v1
+#   icarus compare configs/compare_multilane_v1.yaml   # -> runs/compare_multilane_v1 (committed: results/compare_multilane_v1)
 name: compare_multilane_v1
 env:
   id: pharos-multilane-v1

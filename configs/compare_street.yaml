@@ -4,7 +4,7 @@
 # subsumption stack (stop-line module above the acceleration module), monolithic Icarus over the
 # union of its percepts, DQN and the rule-based expert, the reference for good driving: a lap within
 # 5% of the expert's time on the same street, completed with no collision and no violation.
-#   nice -n 5 python -m lab.cli compare configs/compare_street.yaml --out results/compare_street
+#   nice -n 5 icarus compare configs/compare_street.yaml   # -> runs/compare_street (committed: results/compare_street)
 name: compare_street
 env:
   id: pharos-street-v0

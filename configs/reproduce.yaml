@@ -1,6 +1,6 @@
 # The paper's section 4 experiment: Icarus without and with bias from past experience,
 # the same seeds and budget (configs/accel.yaml's), settling distance per run.
-#   icarus reproduce [--runs N] [--out DIR]
+#   icarus reproduce [--runs N] [--out DIR]   # -> runs/reproduce/N (12 by default); run again to resume
 experiment: accel.yaml
 overrides: []                     # e.g. [env.config.speed_limit_reward=-1]: a variant of the base
 runs: 12                          # paper, section 4: "In a total of 12 runs"

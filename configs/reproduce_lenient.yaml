@@ -1,6 +1,7 @@
 # The first settling definition (too lenient: see docs/results/reproduction.md), kept for comparison: a 5 ft/s band,
 # nothing asked of the run after its 1000 ft stretch. Otherwise configs/reproduce.yaml.
-#   icarus reproduce --config configs/reproduce_lenient.yaml --reanalyse results/reproduce/100 --runs 100 --out DIR
+#   icarus reproduce --config configs/reproduce_lenient.yaml --reanalyse runs/reproduce/100 --runs 100 --out runs/reproduce/100-lenient
+# (after `icarus reproduce --runs 100`; committed: results/reproduce/100-lenient/)
 experiment: accel.yaml
 overrides: []                     # e.g. [env.config.speed_limit_reward=-1]: a variant of the base
 runs: 12                          # paper, section 4: "In a total of 12 runs"

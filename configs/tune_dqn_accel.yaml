@@ -1,7 +1,7 @@
 # Optuna study of SB3's DQN on the acceleration task: the same step budget per trial, the same
 # evaluation schedule and the same number of trials as configs/tune_icarus_accel.yaml. Any SB3 DQN keyword
 # of baselines/dqn_config.py can be searched; the ranges bracket highway-env's published settings.
-#   icarus tune configs/tune_dqn_accel.yaml               # -> results/tune/dqn_accel/best.yaml
+#   icarus tune configs/tune_dqn_accel.yaml               # -> runs/tune/dqn_accel/best.yaml (committed: results/tune/dqn_accel/)
 # Trials train on seeds 1000.. and are scored on the runs' `tuning` laps, not on the comparison's.
 base: dqn_accel.yaml
 name: dqn_accel

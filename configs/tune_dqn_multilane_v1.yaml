@@ -1,7 +1,8 @@
 # Optuna study of SB3's DQN on the varied-traffic multi-lane task: the same step budget per
 # trial, the same evaluation schedule and the same number of trials as configs/tune_icarus_multilane_v1.yaml.
 # The ranges are configs/tune_dqn_accel.yaml's, which bracket highway-env's published settings.
-#   icarus tune configs/tune_dqn_multilane_v1.yaml --workers 2   # -> results/tune/dqn_multilane_v1/best.yaml
+#   icarus tune configs/tune_dqn_multilane_v1.yaml --workers 2   # -> runs/tune/dqn_multilane_v1/best.yaml
+# (committed: results/tune/dqn_multilane_v1/)
 # Trials train on seeds 1000.. and are scored on the runs' `tuning` laps, not on the comparison's.
 base: dqn_multilane.yaml
 name: dqn_multilane_v1

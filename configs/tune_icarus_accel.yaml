@@ -1,7 +1,7 @@
 # Optuna study of Icarus on the acceleration task: the same step budget per trial, the same
 # evaluation schedule and the same number of trials as configs/tune_dqn_accel.yaml, so that neither
 # method of the tuned comparison (results/compare_accel_tuned) got more tuning than the other.
-#   icarus tune configs/tune_icarus_accel.yaml            # -> results/tune/icarus_accel/best.yaml
+#   icarus tune configs/tune_icarus_accel.yaml            # -> runs/tune/icarus_accel/best.yaml (committed: results/tune/icarus_accel/)
 # Trials train on seeds 1000.. and are scored on the runs' `tuning` laps, not on the comparison's.
 base: accel.yaml
 name: icarus_accel

@@ -1,7 +1,8 @@
 # Optuna study of monolithic Icarus on the varied-traffic multi-lane task: the same step
 # budget per trial, the same evaluation schedule and the same number of trials as
 # configs/tune_dqn_multilane_v1.yaml, so neither method of results/compare_multilane_v1 got more tuning.
-#   icarus tune configs/tune_icarus_multilane_v1.yaml --workers 2   # -> results/tune/icarus_multilane_v1/best.yaml
+#   icarus tune configs/tune_icarus_multilane_v1.yaml --workers 2   # -> runs/tune/icarus_multilane_v1/best.yaml
+# (committed: results/tune/icarus_multilane_v1/)
 # Trials train on seeds 1000.. and are scored on the runs' `tuning` laps, not on the comparison's.
 base: icarus_multilane.yaml
 name: icarus_multilane_v1

@@ -1,8 +1,9 @@
 # Why is re-acceleration after a reset slow (about 5-9 ft/s^2, the paper says ~15)? Each
 # row moves one choice the paper leaves open, from configs/reproduce.yaml over configs/accel.yaml.
 #   icarus reproduce --ablation configs/ablations/reacceleration.yaml
-# trains every row whose folder (results/ablations/<row>) has no runs yet, 30 runs per condition,
-# re-measures the others, and writes results/ablations/reacceleration/table.md.
+# trains every row whose folder (runs/ablations/<row>) has no runs yet, 30 runs per condition,
+# re-measures the others, and writes runs/ablations/reacceleration/table.md (committed:
+# results/ablations/); the defaults row re-measures runs/reproduce/100 (`icarus reproduce --runs 100`).
 # There is no epsilon *schedule* in the agent (icarus.config: epsilon is one constant, the paper's
 # 10%); the rows vary the constant.
 runs: 30

@@ -2,7 +2,7 @@
 # Optuna study of the same number of trials at the same step budget per trial (configs/tune_*_accel.yaml;
 # results/tune/*_accel/), their best.yaml files copied here. Trials trained on seeds 1000.. and were
 # scored on other laps: these comparison seeds and laps were never seen by the tuning.
-#   icarus compare configs/tuned/compare_accel_tuned.yaml --out results/compare_accel_tuned
+#   icarus compare configs/tuned/compare_accel_tuned.yaml   # -> runs/compare_accel_tuned (committed: results/compare_accel_tuned)
 name: compare_accel_tuned
 env:
   id: pharos-accel-v0

@@ -15,8 +15,10 @@ examples:
   icarus compare configs/compare_multilane.yaml --reanalyse runs/multilane-quick --out /tmp/again
 
 An interrupted comparison (Ctrl-C, SIGTERM, a lost machine) resumes when run again into the same
---out: the finished runs are kept and the others trained. The committed results in results/ are
-written only by naming them with --out (results/compare_accel), and only to resume their sweep.
+--out: the finished runs are kept and the others trained. The folders in results/ are the committed
+tables and summaries, without run folders: training into one is refused (nothing to resume) and
+--reanalyse needs a comparison you ran. Compare your own with the committed one:
+  diff runs/compare_accel/table.md results/compare_accel/table.md
 """
 
 

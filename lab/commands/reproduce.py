@@ -12,13 +12,15 @@ EXAMPLES = """\
 examples:
   icarus reproduce                       # 12 runs per condition, like the paper, into runs/reproduce/12
   icarus reproduce --runs 30             # into runs/reproduce/30; run again to resume an interrupted one
-  icarus reproduce --runs 30 --reanalyse runs/reproduce/30 --out runs/stretch-3500 \
+  icarus reproduce --runs 30 --reanalyse runs/reproduce/30 --out runs/stretch-3500 \\
       --set settling.min_stretch_ft=3500
-  icarus reproduce --reanalyse runs/reproduce/100 --sensitivity --out runs/reproduce/100-sensitivity
-  icarus reproduce --ablation configs/ablations/reacceleration.yaml   # runs/ablations/*
+  icarus reproduce --reanalyse runs/reproduce/100 --sensitivity --out runs/reproduce/100-sensitivity  # after --runs 100
+  icarus reproduce --ablation configs/ablations/reacceleration.yaml   # runs/ablations/*, after --runs 100
 
 An interrupted reproduction (Ctrl-C, SIGTERM, a lost machine) resumes when run again into the same
---out: the finished runs are kept and the others trained.
+--out: the finished runs are kept and the others trained. The folders in results/ are the committed
+tables and summaries, without run folders: training into one is refused and --reanalyse needs a
+reproduction you ran (diff runs/reproduce/12/table.md results/reproduce/12/table.md).
 """
 
 #: the default config, shipped with the package (lab.run.shipped): found from any working directory

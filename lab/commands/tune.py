@@ -17,6 +17,8 @@ examples:
   icarus train runs/tune/dqn_accel/best.yaml
 
 Each finished trial is one line; a failing trial is recorded as FAIL and the study goes on.
+An interrupted study resumes when run again into the same --out. results/tune/<study> holds the
+committed studies (study.db included): an --out there adds trials to them.
 """
 
 
