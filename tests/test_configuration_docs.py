@@ -60,7 +60,7 @@ SECTIONS = {
     "Reproduction files": ([(ReproduceConfig, "", True)], {}),
     "Comparison files": ([(CompareConfig, "", False), (MethodSection, "methods.NAME.", False)], {}),
     "Tune files": ([(SearchRange, "search.KEY.", False), (TuneSection, "tune.", False)], {}),
-    "Ablation files": ([(AblationConfig, "", False)], {}),
+    "Ablation files": ([(AblationConfig, "", True)], {}),
 }
 #: model keys documented through another row
 ROW_OF = {"agent": "agent.algorithm"}

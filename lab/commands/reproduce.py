@@ -16,6 +16,7 @@ examples:
       --set settling.min_stretch_ft=3500
   icarus reproduce --reanalyse runs/reproduce/100 --sensitivity --out runs/reproduce/100-sensitivity  # after --runs 100
   icarus reproduce --ablation configs/ablations/reacceleration.yaml   # runs/ablations/*, after --runs 100
+  icarus reproduce --ablation configs/ablations/initial_q.yaml        # runs/ablations/initial-q/table.md
 
 An interrupted reproduction (Ctrl-C, SIGTERM, a lost machine) resumes when run again into the same
 --out: the finished runs are kept and the others trained. The folders in results/ are the committed
@@ -77,8 +78,8 @@ def add_parser(subparsers) -> None:
         metavar="FILE",
         help="an ablation file (rows of overrides, configs/ablations/): train each row into "
         "ROOT/ablations/<row> (re-measure it if it already holds runs) and write "
-        "ROOT/ablations/reacceleration/table.md, the baseline row from --reanalyse "
-        "(default ROOT/reproduce/100); ROOT is --out, default runs",
+        "ROOT/ablations/<table>/table.md (the file's table:, default reacceleration), the baseline row from "
+        "--reanalyse (default ROOT/reproduce/100); ROOT is --out, default runs",
     )
     parser.set_defaults(func=run)
 
@@ -112,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
         root = args.out or Path("runs")  # results/ only when named: its rows keep no run folders
         rows = validate_model(AblationConfig, load_yaml_file(args.ablation), source=str(args.ablation))
         ablation(config, base, rows, root, baseline=args.reanalyse or root / "reproduce" / "100")
-        print((root / "ablations" / "reacceleration" / "table.md").read_text(), end="")
+        print((root / "ablations" / rows.table / "table.md").read_text(), end="")
         return 0
     args.out = args.out or Path("runs") / "reproduce" / str(config.runs)
     if args.sensitivity:

@@ -602,6 +602,17 @@ class AblationConfig(StrictModel):
 
     runs: int = Field(30, gt=0, description="runs per condition and row")
     rows: dict[str, list[str]] = Field(..., min_length=1, description="row name -> --set overrides")
+    table: str = Field(
+        "reacceleration",
+        pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$",
+        description="the table's folder, results/ablations/<table> (table.md, ablation.json)",
+    )
+    definitions: dict[str, SettlingSection] = Field(
+        default_factory=dict,
+        description="settling definitions to measure every row under, name -> the settling.* keys moved from the "
+        "reproduction config's ({}: the config's own); the first into the row's folder, each other into "
+        "<folder>-<name>; empty: the config's own only",
+    )
 
 
 def ablation(
@@ -614,28 +625,50 @@ def ablation(
     log: Log = default_log,
 ) -> dict[str, Any]:
     """Each row into ``results_dir/ablations/<row>``: trained if it holds no runs yet, otherwise
-    re-measured (the settling definition may have changed since). The table (the baseline row
-    from ``baseline``, a reproduction with at least as many runs, re-measured on its first seeds
-    into ``results_dir/reproduce/<runs>``) goes to ``results_dir/ablations/reacceleration``."""
+    re-measured (the settling definition may have changed since), and re-measured under every further
+    definition into ``<row>-<name>``. The table (the baseline row from ``baseline``, a reproduction
+    with at least as many runs, re-measured on its first seeds into ``results_dir/reproduce/<runs>``,
+    or in place if that is ``baseline`` itself) goes to ``results_dir/ablations/<table>``."""
     results_dir = Path(results_dir)
-    rows: list[tuple[str, list[str], dict[str, Any]]] = []
+    rows: list[tuple[str, str, list[str], dict[str, Any]]] = []
     plain = config.model_copy(update={"runs": ablation_config.runs, "plots_per_condition": 0})
+    definitions = {
+        name: plain.model_copy(
+            update={
+                "settling": SettlingSection(**{**config.settling.model_dump(), **knobs.model_dump(exclude_unset=True)})
+            }
+        )
+        for name, knobs in (ablation_config.definitions or {"": SettlingSection()}).items()
+    }
     for overrides in ablation_config.rows.values():  # every row's experiments valid before anything is written
         condition_experiments(plain.model_copy(update={"overrides": [*config.overrides, *overrides]}), base)
+    first = next(iter(definitions))
     if baseline is not None:  # its first seeds are the baseline reproduction, written to results/reproduce/<runs>
-        out = results_dir / "reproduce" / str(ablation_config.runs)
-        rows.append(("defaults", [], reproduce(plain, base, out, reanalyse=Path(baseline), log=log)))
-    for name, overrides in ablation_config.rows.items():
-        out = results_dir / "ablations" / name
-        row = plain.model_copy(update={"overrides": [*config.overrides, *overrides]})
-        trained = (out / "runs").exists()
-        log(f"{name}: {'re-measuring' if trained else 'training'} ({' '.join(overrides)})")
-        rows.append((name, overrides, reproduce(row, base, out, reanalyse=out if trained else None, log=log)))
-    document = {
+        for name, measured in definitions.items():
+            out = results_dir / "reproduce" / (str(ablation_config.runs) + (f"-{name}" if name != first else ""))
+            if out.resolve() == Path(baseline).resolve():  # re-measured in place: written as `reproduce` wrote it
+                measured = measured.model_copy(update={"plots_per_condition": config.plots_per_condition})
+            rows.append(("defaults", name, [], reproduce(measured, base, out, reanalyse=Path(baseline), log=log)))
+    for row_name, overrides in ablation_config.rows.items():
+        folder = results_dir / "ablations" / row_name
+        trained = (folder / "runs").exists()
+        log(f"{row_name}: {'re-measuring' if trained else 'training'} ({' '.join(overrides)})")
+        for name, measured in definitions.items():
+            row = measured.model_copy(update={"overrides": [*config.overrides, *overrides]})
+            out = folder if name == first else folder.with_name(f"{row_name}-{name}")
+            source = folder if trained or name != first else None
+            rows.append((row_name, name, overrides, reproduce(row, base, out, reanalyse=source, log=log)))
+            trained = True
+    named = bool(ablation_config.definitions)  # the table says which definition each line is measured under
+    document: dict[str, Any] = {
         "runs_per_condition": ablation_config.runs,
-        "rows": [{"row": n, "overrides": o, "summary": s} for n, o, s in rows],
+        "rows": [
+            {"row": n, **({"definition": d} if named else {}), "overrides": o, "summary": s} for n, d, o, s in rows
+        ],
     }
-    table_dir = results_dir / "ablations" / "reacceleration"
+    if named:
+        document["definitions"] = {name: d.settling.model_dump() for name, d in definitions.items()}
+    table_dir = results_dir / "ablations" / ablation_config.table
     table_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(table_dir / "ablation.json", json.dumps(document, indent=2) + "\n")
     atomic_write_text(table_dir / "table.md", ablation_table(document))
@@ -643,28 +676,40 @@ def ablation(
 
 
 def ablation_table(document: dict[str, Any]) -> str:
-    """One line per row: the climbs after the first and later resets, the first lap's, time near
-    the limit after settling (each without / with bias) and the settling reduction."""
+    """One line per row (and settling definition, when the ablation names several): the climbs after
+    the first and later resets, the first lap's, time near the limit after settling (each without /
+    with bias) and the settling reduction; with named definitions also the settled runs that later
+    exceed the limit by more than ``OVERSHOOT_FTPS``."""
 
     def pair(summary: dict[str, Any], key: str, scale: float = 1.0, fmt: str = "{:.1f}") -> str:
         return " / ".join(fmt.format(scale * c["claims"][key]["mean"]) for c in summary["conditions"].values())
 
+    named = "definitions" in document
     lines = [
-        f"| row ({document['runs_per_condition']} runs per condition) | climb after 1st reset (ft/s²) "
-        "| after later resets (ft/s²) | first lap (ft/s²) | near the limit after settling | settled "
-        "| settling distance (ft) | reduction [95% CI] |",
-        "|---|---|---|---|---|---|---|---|",
+        f"| row ({document['runs_per_condition']} runs per condition) | "
+        + ("settling definition | " if named else "")
+        + "climb after 1st reset (ft/s²) | after later resets (ft/s²) | first lap (ft/s²) "
+        "| near the limit after settling | "
+        + (f"exceeding the limit by > {OVERSHOOT_FTPS:g} ft/s after settling | " if named else "")
+        + "settled | settling distance (ft) | reduction [95% CI] |",
+        "|---|---|---|---|---|---|---|---|" + ("---|---|" if named else ""),
     ]
     for row in document["rows"]:
         s = row["summary"]
         conditions = list(s["conditions"].values())
         settled = " / ".join(f"{c['settled']}/{c['runs']}" for c in conditions)
         distance = " / ".join((">= " if c["censored"] else "") + f"{c['mean_ft']:.0f}" for c in conditions)
+        exceeded = " / ".join(
+            f"{c['claims']['exceeded_after']['runs']}/{c['claims']['exceeded_after']['of']}" for c in conditions
+        )
         r = next(iter(s["reductions"].values()))
         lines.append(
-            f"| {row['row']} | {pair(s, 'climb_first_reset_ftps2')} | {pair(s, 'climb_later_resets_ftps2')} "
-            f"| {pair(s, 'climb_first_lap_ftps2')} | {pair(s, 'near_limit_share_after', 100, '{:.0f}%')} "
-            f"| {settled} | {distance} "
+            f"| {row['row']} | "
+            + (f"{row['definition']} | " if named else "")
+            + f"{pair(s, 'climb_first_reset_ftps2')} | {pair(s, 'climb_later_resets_ftps2')} "
+            f"| {pair(s, 'climb_first_lap_ftps2')} | {pair(s, 'near_limit_share_after', 100, '{:.0f}%')} | "
+            + (f"{exceeded} | " if named else "")
+            + f"{settled} | {distance} "
             f"| {100 * r['reduction']:.1f}% [{100 * r['ci95'][0]:.1f}, {100 * r['ci95'][1]:.1f}] |"
         )
     lines.append("")

@@ -271,6 +271,60 @@ def test_ablation_trains_a_new_row_re_measures_a_trained_one_and_tabulates(tmp_p
     assert not (tmp_path / "bad").exists()
 
 
+def test_ablation_measures_each_row_under_every_named_definition_and_the_baseline_in_place(tmp_path):
+    from icarus_common.errors import validate_model
+    from lab.experiments.reproduction import AblationConfig, ablation, load_reproduce_config, reproduce
+
+    config_file = tmp_path / "reproduce.yaml"
+    config_file.write_text(
+        f"experiment: {ROOT / 'configs' / 'accel.yaml'}\nruns: 2\nworkers: 2\nplots_per_condition: 1\n"
+        "overrides: [budget.laps=2]\n"
+    )
+    config, base = load_reproduce_config(config_file)
+    baseline = tmp_path / "reproduce" / "2"  # the ablation's runs: re-measured in place, as reproduce wrote it
+    reproduce(config, base, baseline)
+    written = {name: (baseline / name).read_bytes() for name in ("table.md", "settling.csv", "summary.json")}
+    lenient = {"band_ftps": 5.0, "max_overshoot_ftps": None, "max_departure_ft": None, "max_mean_offset_ftps": None}
+    rows = validate_model(
+        AblationConfig,
+        {
+            "runs": 2,
+            "table": "start",
+            "rows": {"q-1": ["agent.initial_q=1"]},
+            "definitions": {"strict": {}, "lenient": lenient},
+        },
+    )
+    document = ablation(config, base, rows, tmp_path, baseline=baseline)
+    assert {name: (baseline / name).read_bytes() for name in written} == written
+    assert [(r["row"], r["definition"]) for r in document["rows"]] == [
+        ("defaults", "strict"),
+        ("defaults", "lenient"),
+        ("q-1", "strict"),
+        ("q-1", "lenient"),
+    ]
+    assert document["definitions"]["lenient"] == {**config.settling.model_dump(), **lenient}
+    # the lenient analyses re-measure the same runs into their own folders
+    assert (
+        json.loads((tmp_path / "reproduce" / "2-lenient" / "summary.json").read_text())["criterion"]["band_ftps"] == 5.0
+    )
+    assert not (tmp_path / "ablations" / "q-1-lenient" / "runs").exists()
+    strict_csv = list(csv.DictReader((tmp_path / "ablations" / "q-1" / "settling.csv").open()))
+    lenient_csv = list(csv.DictReader((tmp_path / "ablations" / "q-1-lenient" / "settling.csv").open()))
+    assert [r["run_dir"] for r in lenient_csv] == [r["run_dir"] for r in strict_csv]
+    assert "initial_q: 1" in Path(strict_csv[0]["run_dir"], "config.yaml").read_text()
+    table = (tmp_path / "ablations" / "start" / "table.md").read_text().splitlines()
+    assert table[0].startswith("| row (2 runs per condition) | settling definition | climb after 1st reset")
+    assert "| exceeding the limit by > 20 ft/s after settling | settled |" in table[0]
+    assert [line.split(" | ")[:2] for line in table[2:6]] == [
+        ["| defaults", "strict"],
+        ["| defaults", "lenient"],
+        ["| q-1", "strict"],
+        ["| q-1", "lenient"],
+    ]
+    with pytest.raises(ConfigError, match="^x.yaml: definitions.lenient.band: unknown key$"):
+        validate_model(AblationConfig, {"rows": {"a": []}, "definitions": {"lenient": {"band": 5}}}, source="x.yaml")
+
+
 def test_figures_share_one_y_scale_and_draw_each_lap_climb():
     import numpy as np
 
