@@ -15,7 +15,7 @@ say about them, each rule from one sentence (nothing here is measured):
   uniformly random command with probability 0.1, otherwise the move back towards ``v*``.
 
 Two behaviours the paper does not describe, but which the project's runs show (docs/reproduction.md),
-can be added: a lap spent cruising 5 ft/s below ``v*`` right after the first arrival, and one
+can be added: the lap after the first arrival spent 5 ft/s below ``v*``, and one
 excursion to 95 ft/s (three +20 ft/s^2 moves) in a later lap. Both settling definitions
 (:class:`lab.measure.settling.SettlingCriterion` and its ``lenient()``) are applied to every trace:
 
@@ -44,6 +44,8 @@ MOVES = (-10.0, -5.0, -2.5, 0.0, 2.5, 5.0, 10.0)
 #: the paper's climb after a reset: +10 and +5 ft/s in turn, 15 ft/s^2 on average
 RESET_CLIMB = (10.0, 5.0)
 PAPER_FT = {"without bias": 4897.0, "with bias": 3436.0}
+#: the root of the reconstruction's random moves
+RECONSTRUCTION_SEED = 0
 
 
 @dataclass(frozen=True)
@@ -127,6 +129,12 @@ def first_climb_for(arrival: float) -> float:
     return (low + high) / 2
 
 
+def random_moves(count: int) -> list[np.random.Generator]:
+    """One generator per trace, spawned from one ``SeedSequence``; trace ``i`` of every scenario gets
+    the same draws, so scenarios differ only by the behaviour they add."""
+    return [np.random.default_rng(child) for child in np.random.SeedSequence(RECONSTRUCTION_SEED).spawn(count)]
+
+
 def reconstruct(seeds: int = 100) -> dict:
     """Every scenario, its first climb set so that the trace first reaches ``v*`` where the paper puts
     each condition's mean settling distance, ``seeds`` traces of random moves each, measured under
@@ -136,7 +144,7 @@ def reconstruct(seeds: int = 100) -> dict:
     for condition, paper in PAPER_FT.items():
         rate = first_climb_for(paper)
         for scenario in SCENARIOS:
-            traces = [trace(rate, scenario, rng=np.random.default_rng(seed)) for seed in range(seeds)]
+            traces = [trace(rate, scenario, rng=rng) for rng in random_moves(seeds)]
             cell = {"condition": condition, "paper_ft": paper, "first_climb_ftps2": rate, "scenario": scenario.name}
             cell["arrival_ft"] = float(np.mean([arrival_ft(t) for t in traces]))
             for name, criterion in definitions.items():
@@ -189,12 +197,11 @@ def main(argv: list[str] | None = None) -> int:
     document = reconstruct(args.seeds)
     atomic_write_text(args.out / "table.md", table(document))
     atomic_write_text(args.out / "reconstruction.json", json.dumps(document, indent=2) + "\n")
-    rng_seed = 0
     for condition, paper in PAPER_FT.items():
         rate = first_climb_for(paper)
         panels = []
         for scenario in SCENARIOS:
-            columns = trace(rate, scenario, rng=np.random.default_rng(rng_seed))
+            columns = trace(rate, scenario, rng=random_moves(1)[0])  # trace 0 of the table
             strict = settling_point(
                 columns["cumulative_distance_ft"], columns["speed_ftps"], columns["lap"], target_ftps=V_STAR
             )
