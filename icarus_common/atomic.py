@@ -66,12 +66,14 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
 
 
 def atomic_write_csv(path: str | os.PathLike, rows: list[dict]) -> None:
-    """Rows (dicts with the same keys) as a CSV with a header, written atomically."""
+    """Rows (dicts with the same keys) as a CSV with a header, written atomically, with Unix line
+    endings (the csv module's default is CRLF), so a re-analysis rewrites a committed file only
+    where a value changed."""
     import csv
     import io
 
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]) if rows else [])
+    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]) if rows else [], lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
     atomic_write_text(path, buffer.getvalue())
