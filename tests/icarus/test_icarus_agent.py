@@ -89,7 +89,7 @@ def test_config_defaults_are_the_constructors():
     parameters = inspect.signature(Icarus).parameters
     for name, field in IcarusConfig.model_fields.items():
         assert parameters[name].default == field.default, name
-    assert set(IcarusConfig.model_fields) == set(parameters) - {"env", "seed", "verbose", "tensorboard_log"}
+    assert set(IcarusConfig.model_fields) == set(parameters) - {"policy", "env", "seed", "verbose", "tensorboard_log"}
 
 
 def test_from_config_builds_the_agent_with_discretizer_specs():
@@ -110,7 +110,8 @@ def test_from_config_builds_the_agent_with_discretizer_specs():
         (
             {"planing": "dyna"},
             "exp.yaml: agent.planing: unknown key (did you mean 'planning'?); allowed keys: "
-            "alpha, bias_from_past_experience, delta, discretizer, epsilon, gamma, model, planning, planning_limit",
+            "alpha, bias_from_past_experience, delta, discretizer, epsilon, gamma, initial_q, learning_rate_schedule, "
+            "model, planning, planning_limit, untried_actions",
         ),
         (
             {"discretizer": {"speed": [0, 10, 5]}},
