@@ -5,7 +5,7 @@ from __future__ import annotations
 from gymnasium import spaces
 from highway_env.envs.common.action import ActionType
 
-from envs.command_filter import FilterResult, filter_command
+from envs.command_filter import FilterResult, ShieldFacts, filter_command, shield_command
 from envs.commands import ACCELERATIONS_FTPS2, LANE_CHANGES, LANE_STEP, decode_command
 from envs.robot_vehicle import RobotVehicle
 from envs.units import FT_PER_M, ft_to_m
@@ -16,11 +16,23 @@ class RobotCommandAction(ActionType):
 
     ``act()`` never raises for an inappropriate command: it filters it (``last_filter``) and executes
     the rest. It raises ValueError only for an index outside the action space (a caller bug).
+    With ``shield`` the filter also refuses an acceleration after which a rear-end collision or a
+    red-light violation can no longer be avoided (``envs.command_filter.shield_command``).
     """
 
-    def __init__(self, env, lateral: bool, longitudinal_penalty: float, lateral_penalty: float) -> None:
+    def __init__(
+        self,
+        env,
+        lateral: bool,
+        longitudinal_penalty: float,
+        lateral_penalty: float,
+        shield: bool = False,
+        shield_leader_braking_ftps2: float = 0.0,
+    ) -> None:
         super().__init__(env)
         self.lateral = lateral
+        self.shield = bool(shield)
+        self.shield_leader_braking_ftps2 = float(shield_leader_braking_ftps2)
         self.longitudinal_penalty = float(longitudinal_penalty)
         self.lateral_penalty = float(lateral_penalty)
         self.last_filter = FilterResult(0.0, "keep")
@@ -35,7 +47,7 @@ class RobotCommandAction(ActionType):
     def check(self, acceleration_ftps2: float, lane_change: str) -> FilterResult:
         """What the filter would make of a decoded command in the robot's current state."""
         robot = self.controlled_vehicle
-        return filter_command(
+        result = filter_command(
             acceleration_ftps2,
             lane_change,
             speed_ftps=robot.speed * FT_PER_M,
@@ -45,6 +57,42 @@ class RobotCommandAction(ActionType):
             longitudinal_penalty=self.longitudinal_penalty,
             lateral_penalty=self.lateral_penalty,
         )
+        if self.shield:
+            shield_command(result, self.shield_facts(), ACCELERATIONS_FTPS2, self.longitudinal_penalty)
+        return result
+
+    def shield_facts(self) -> ShieldFacts:
+        """The robot's leader in its lane and, on a street, the next signal ahead, for the shield."""
+        robot = self.controlled_vehicle
+        road = robot.road
+        front_ft = (float(robot.position[0]) + robot.LENGTH / 2) * FT_PER_M
+        leader, _ = road.neighbour_vehicles(robot, robot.lane_index)
+        leader_gap = leader_speed = None
+        if leader is not None:
+            leader_gap = (float(leader.position[0]) - leader.LENGTH / 2) * FT_PER_M - front_ft
+            leader_speed = float(leader.speed) * FT_PER_M
+        line, state, yellow_left = self._signal_ahead(road, front_ft)
+        return ShieldFacts(
+            speed_ftps=float(robot.speed) * FT_PER_M,
+            top_speed_ftps=float(robot.top_speed) * FT_PER_M,
+            interval_s=1.0 / float(self.env.settings.policy_frequency),
+            leader_gap_ft=leader_gap,
+            leader_speed_ftps=leader_speed or 0.0,
+            leader_braking_ftps2=self.shield_leader_braking_ftps2,
+            stop_line_ft=line,
+            light_state=state,
+            yellow_left_s=yellow_left,
+        )
+
+    @staticmethod
+    def _signal_ahead(road, front_ft: float) -> tuple[float | None, str | None, float]:
+        """(ft from the front to the next signal's line, its state, s of yellow left); Nones off streets."""
+        street = getattr(road, "street", None)
+        line = None if street is None else street.next_stop_line(front_ft)
+        if line is None or line.kind != "signal":
+            return None, None, 0.0
+        state, since = line.light(road.time_s)
+        return line.line_ft - front_ft, state, max(line.yellow_s - since, 0.0) if state == "yellow" else 0.0
 
     def act(self, action) -> None:
         result = self.check(*decode_command(action, lateral=self.lateral))

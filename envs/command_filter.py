@@ -10,12 +10,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from envs.kinematics_1d import advance
+
 BRAKE_AT_STANDSTILL = "brake_at_standstill"
 LEFT_FROM_LEFTMOST_LANE = "left_from_leftmost_lane"
 RIGHT_FROM_RIGHTMOST_LANE = "right_from_rightmost_lane"
 LANE_CHANGE_IN_PROGRESS = "lane_change_in_progress"
+REAR_END_UNAVOIDABLE = "rear_end_unavoidable"
+RED_LIGHT_UNAVOIDABLE = "red_light_unavoidable"
 FILTER_REASONS = (BRAKE_AT_STANDSTILL, LEFT_FROM_LEFTMOST_LANE, RIGHT_FROM_RIGHTMOST_LANE, LANE_CHANGE_IN_PROGRESS)
-"""Every reason string ``info["filtered"]`` may contain (stable names: agents and logs match on them)."""
+"""Every reason string ``info["filtered"]`` may contain without the shield (stable names: agents and
+logs match on them)."""
+SHIELD_REASONS = (REAR_END_UNAVOIDABLE, RED_LIGHT_UNAVOIDABLE)
+"""The reasons the safety shield (``filter.shield: true``) adds."""
 
 
 @dataclass
@@ -66,3 +73,116 @@ def filter_command(
         result.reasons.append(reason)
         result.lateral_penalty = lateral_penalty
     return result
+
+
+# The safety shield (``filter.shield``) --------------------------------------------------------------
+# Paper section 2: "if the effect of such command would be catastrophic, then it must be filtered
+# out". The shield refuses an acceleration after which a rear-end collision or a red-light violation
+# can no longer be avoided, whatever the robot commands afterwards; it is off by default.
+
+HARDEST_BRAKING_FTPS2 = 20.0
+"""The hardest deceleration in the command set (paper section 3: -20 ft/s^2)."""
+HARDEST_ACCELERATION_FTPS2 = 20.0
+"""The hardest acceleration in the command set (+20 ft/s^2): the fastest way over a line on yellow."""
+
+
+@dataclass(frozen=True)
+class ShieldFacts:
+    """What the shield reads about the robot's surroundings (ft, ft/s, s); None: nothing ahead."""
+
+    speed_ftps: float
+    top_speed_ftps: float
+    interval_s: float
+    leader_gap_ft: float | None = None
+    leader_speed_ftps: float = 0.0
+    leader_braking_ftps2: float = 0.0
+    stop_line_ft: float | None = None
+    light_state: str | None = None
+    yellow_left_s: float = 0.0
+
+
+def closest_gap_ft(facts: ShieldFacts, acceleration_ftps2: float) -> float:
+    """The smallest bumper gap to the leader (holding its speed) if the robot runs ``acceleration_ftps2``
+    for one decision interval, then brakes at HARDEST_BRAKING_FTPS2 until it matches the leader's speed.
+
+    The gap is a piecewise quadratic in time; its minimum lies at the ends of each phase or where the
+    robot's speed crosses the leader's.
+
+    With ``leader_braking_ftps2 > 0`` the leader may instead brake to a stop at that rate: the gap
+    once both have stopped (the longitudinal rule of Shalev-Shwartz et al. 2017's RSS) also counts."""
+    g, v, a, dt = facts.leader_gap_ft, facts.speed_ftps, acceleration_ftps2, facts.interval_s
+    lead = facts.leader_speed_ftps  # may be slightly negative: highway-env's IDM zombies can roll back
+    travelled, v1 = advance(v, a, dt, facts.top_speed_ftps)
+    gaps = [g, g + lead * dt - travelled]
+    if facts.leader_braking_ftps2 > 0.0 and lead > 0.0:
+        stopped = g + lead * lead / (2.0 * facts.leader_braking_ftps2)
+        gaps.append(stopped - travelled - v1 * v1 / (2.0 * HARDEST_BRAKING_FTPS2))
+    if a != 0.0 and (v - lead) * (v1 - lead) < 0.0:  # speeds cross inside the interval
+        t = (lead - v) / a
+        gaps.append(g + lead * t - (v * t + 0.5 * a * t * t))
+    if v1 > lead:
+        gaps.append(gaps[1] - (v1 - lead) ** 2 / (2.0 * HARDEST_BRAKING_FTPS2))
+    return min(gaps)
+
+
+def _time_to_cover(distance_ft: float, speed_ftps: float, acceleration_ftps2: float, top_ftps: float) -> float:
+    """Seconds to cover ``distance_ft`` from ``speed_ftps`` at constant acceleration, capped at ``top_ftps``."""
+    a, v = acceleration_ftps2, speed_ftps
+    t_top = (top_ftps - v) / a if a > 0.0 else 0.0
+    if v * t_top + 0.5 * a * t_top * t_top >= distance_ft:
+        return (-v + (v * v + 2.0 * a * distance_ft) ** 0.5) / a
+    covered = v * t_top + 0.5 * a * t_top * t_top
+    return t_top + (distance_ft - covered) / max(top_ftps, 1e-9)
+
+
+def red_light_unavoidable(facts: ShieldFacts, acceleration_ftps2: float) -> bool:
+    """After this command, the front can neither stop before a red (or yellow) light's line at the
+    hardest braking nor, on yellow, cross it before the light turns red at the hardest acceleration.
+    A red light is taken to stay red (the shield is conservative there)."""
+    if facts.stop_line_ft is None or facts.light_state not in ("yellow", "red"):
+        return False
+    dt = facts.interval_s
+    travelled, v1 = advance(facts.speed_ftps, acceleration_ftps2, dt, facts.top_speed_ftps)
+    left = facts.stop_line_ft - travelled
+    if left - v1 * v1 / (2.0 * HARDEST_BRAKING_FTPS2) >= 0.0:
+        return False  # it can still stop before the line
+    if facts.light_state == "red":
+        return True
+    if left <= 0.0:  # the front crosses within the interval: legal while the light is still yellow
+        return _crossing_time(facts, acceleration_ftps2) > facts.yellow_left_s
+    arrive = dt + _time_to_cover(left, v1, HARDEST_ACCELERATION_FTPS2, facts.top_speed_ftps)
+    return arrive > facts.yellow_left_s
+
+
+def _crossing_time(facts: ShieldFacts, acceleration_ftps2: float) -> float:
+    """Seconds into the interval at which the front reaches the line (it does, within the interval)."""
+    a, v, d = acceleration_ftps2, facts.speed_ftps, facts.stop_line_ft
+    if a == 0.0:
+        return d / v
+    return (-v + (v * v + 2.0 * a * d) ** 0.5) / a
+
+
+def shield_reason(facts: ShieldFacts, acceleration_ftps2: float) -> str | None:
+    """Why the shield would refuse this acceleration (a FILTER_REASONS string), or None."""
+    if facts.leader_gap_ft is not None and closest_gap_ft(facts, acceleration_ftps2) < 0.0:
+        return REAR_END_UNAVOIDABLE
+    if red_light_unavoidable(facts, acceleration_ftps2):
+        return RED_LIGHT_UNAVOIDABLE
+    return None
+
+
+def shield_command(result: FilterResult, facts: ShieldFacts, accelerations: tuple[float, ...], penalty: float) -> None:
+    """Refuse ``result``'s acceleration if it is unsafe: execute the safe acceleration nearest to it
+    (ties: the lower) with the longitudinal filter penalty and the reason. When none is safe, the
+    hardest braking runs (it limits the harm), refused only if something else was asked for."""
+    reason = shield_reason(facts, result.acceleration_ftps2)
+    if reason is None:
+        return
+    wanted = result.acceleration_ftps2
+    safe = [a for a in accelerations if shield_reason(facts, a) is None] or [min(accelerations)]
+    chosen = min(safe, key=lambda a: (abs(a - wanted), a))
+    if chosen == wanted:
+        return
+    result.acceleration_ftps2 = chosen
+    result.reasons.append(reason)
+    result.longitudinal_penalty = penalty

@@ -216,6 +216,27 @@ class TrafficConfig(_Section):
         return self
 
 
+class FilterConfig(_Section):
+    """The command filter's options beyond the paper's inappropriate-request checks (envs/command_filter.py)."""
+
+    shield: StrictBool = Field(
+        False,
+        description="refuse an acceleration after which a rear-end collision (the leader holding its speed, the "
+        "robot then braking at -20 ft/s^2) or a red-light violation can no longer be avoided; the nearest safe "
+        "acceleration runs, with longitudinal_filter_reward and a reason in info['filtered']. Paper section 2 "
+        "(\"If the effect of such command would be catastrophic, then it must be filtered out\"); off: the "
+        "released tasks",
+    )
+    shield_leader_braking_ftps2: Number = Field(
+        0.0,
+        ge=0,
+        le=100,
+        description="0: the shield takes the leader to hold its speed (the rule above); > 0: also that it may brake "
+        "to a stop at this rate (RSS's longitudinal rule, Shalev-Shwartz et al. 2017; highway-env's zombies brake "
+        "at up to IDMVehicle.ACC_MAX, 6 m/s^2 = 19.7 ft/s^2). Chosen here",
+    )
+
+
 class PharosConfig(_Section):
     """The keys both Pharos/R tasks share (the base env's defaults: no traffic)."""
 
@@ -277,6 +298,7 @@ class PharosConfig(_Section):
         description="seeded random traffic drawn on every reset (the traffic.* keys); null: the fixed zombies.* "
         "traffic (the v0 tasks)",
     )
+    filter: FilterConfig = Field(FilterConfig(), description="command filter options (the filter.* keys)")
     progress_reward: Number = Field(
         0.01, ge=0, description="reward per ft advanced. Paper silent, chosen here (docs/environment.md: why)"
     )

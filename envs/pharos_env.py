@@ -94,7 +94,14 @@ class PharosEnv(AbstractEnv):
         self.observation_type = self.percept_observation(
             self, s.percept_names(), s.sensor_range_ft, s.top_speed_ftps, self.lanes_count
         )
-        self.action_type = RobotCommandAction(self, self.LATERAL, s.longitudinal_filter_reward, s.lateral_filter_reward)
+        self.action_type = RobotCommandAction(
+            self,
+            self.LATERAL,
+            s.longitudinal_filter_reward,
+            s.lateral_filter_reward,
+            shield=s.filter.shield,
+            shield_leader_braking_ftps2=s.filter.shield_leader_braking_ftps2,
+        )
         self.observation_space = self.observation_type.space()
         self.action_space = self.action_type.space()
 

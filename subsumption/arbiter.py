@@ -8,6 +8,11 @@ untouched). Only the winner is asked for a command. A channel no module claims g
 default command (config ``defaults``; ``0`` ft/s^2 and ``keep`` unless changed). The two channel
 commands compose into one env action with :func:`envs.commands.encode_command`; on a one-lane env
 (``Discrete(7)``) the lateral channel must stay at ``keep``.
+
+``arbitration: most_cautious`` (an option; ``priority`` above is the paper's and the default) asks
+*every* applicable longitudinal module for its command and executes the lowest acceleration; its
+module is the winner (ties: the higher priority) and the other applicable ones count as suppressed.
+The lateral channel stays by priority (no lane change is "more cautious" than another).
 """
 
 from __future__ import annotations
@@ -18,6 +23,10 @@ from dataclasses import dataclass, field
 from envs.commands import encode_command
 from subsumption.module import Module
 from subsumption.percept_view import CHANNEL_COMMANDS, CHANNELS
+
+ARBITRATIONS = ("priority", "most_cautious")
+"""priority: the paper's (Mahadevan & Connell's) fixed priority; most_cautious: the lowest acceleration
+of the applicable longitudinal modules (an option, chosen here)."""
 
 #: documented defaults for an unclaimed channel: no acceleration, keep the lane
 DEFAULT_COMMANDS: dict[str, float | str] = {"longitudinal": 0.0, "lateral": "keep"}
@@ -45,11 +54,19 @@ class Arbiter:
     :param modules: the stack's modules in priority order
     :param defaults: channel -> command for an unclaimed channel (values of ``CHANNEL_COMMANDS``)
     :param lateral: whether the env takes lane changes (``Discrete(21)``) or only accelerations
+    :param arbitration: ``priority`` (the paper's) or ``most_cautious`` (module docstring)
     """
 
     def __init__(
-        self, modules: Sequence[Module], defaults: Mapping[str, float | str] | None = None, lateral: bool = True
+        self,
+        modules: Sequence[Module],
+        defaults: Mapping[str, float | str] | None = None,
+        lateral: bool = True,
+        arbitration: str = "priority",
     ) -> None:
+        if arbitration not in ARBITRATIONS:
+            raise ValueError(f"arbitration must be one of {', '.join(ARBITRATIONS)}, got {arbitration!r}")
+        self.arbitration = arbitration
         defaults = {**DEFAULT_COMMANDS, **(defaults or {})}
         self.modules = list(modules)
         self.lateral = lateral
@@ -78,6 +95,9 @@ class Arbiter:
         suppressed: list[int] = []
         modules = self.modules
         for channel, positions in self.by_channel.items():
+            if channel == "longitudinal" and self.arbitration == "most_cautious":
+                winners[channel], indices[channel] = self._most_cautious(observation, positions, choose, suppressed)
+                continue
             winner = None
             for i in positions:
                 if modules[i].applies(observation):
@@ -90,3 +110,14 @@ class Arbiter:
         commands = {c: CHANNEL_COMMANDS[c][indices[c]] for c in CHANNELS}
         action = encode_command(commands["longitudinal"], commands["lateral"], lateral=self.lateral)
         return Decision(action=action, commands=commands, indices=indices, winners=winners, suppressed=suppressed)
+
+    def _most_cautious(
+        self, observation, positions: list[int], choose: Callable[[int, Module], int], suppressed: list[int]
+    ) -> tuple[int | None, int]:
+        """(winner, command index): the lowest acceleration any applicable module asks for."""
+        asked = [(int(choose(i, self.modules[i])), i) for i in positions if self.modules[i].applies(observation)]
+        if not asked:
+            return None, self.default_indices["longitudinal"]
+        index, winner = min(asked)  # accelerations ascend with the index; ties: the higher priority
+        suppressed.extend(i for _, i in asked if i != winner)
+        return winner, index

@@ -68,6 +68,12 @@ class IcarusLayerConfig(LayerConfig):
     reward: ModuleRewardConfig = Field(
         default_factory=ModuleRewardConfig, description="the module's own reward from info"
     )
+    terminal_on_exit: bool = Field(
+        False,
+        description="true: the module's episode ends when it stops applying (the transition into a situation where "
+        "it does not apply is terminal for its learner, so no value of a state it does not drive leaks in; its "
+        "subtask ends there, Mahadevan & Connell 1991). false: the env's terminated only (the stack as before)",
+    )
 
 
 class SafetyBrakeLayerConfig(LayerConfig):

@@ -39,6 +39,8 @@ class Module:
     :param applicability: when the module may claim its channel (over the *full* observation)
     :param reward: its own reward from ``info``; None for a module that does not learn
     :param learns: whether the stack hands it the transitions of the steps it drove
+    :param terminal_on_exit: a transition into a situation where the module does not apply is terminal
+        for its learner (its episode ends when it stops applying)
     """
 
     def __init__(
@@ -50,6 +52,7 @@ class Module:
         applicability: Condition,
         reward: ModuleReward | None,
         learns: bool,
+        terminal_on_exit: bool = False,
     ) -> None:
         if learns and reward is None:
             raise ValueError(f"module {name!r} learns, so it needs a reward")
@@ -62,6 +65,7 @@ class Module:
         self.applicability = applicability
         self.reward = reward
         self.learns = learns
+        self.terminal_on_exit = terminal_on_exit
         self._acts = isinstance(learner, ModuleLearner)
 
     def applies(self, observation) -> bool:
@@ -96,8 +100,14 @@ class Module:
     def learn(
         self, observation, action_index: int, info: dict, next_observation, terminated: bool, truncated: bool
     ) -> float:
-        """Hand the learner one transition of a step it drove, with its own reward; returns the reward."""
+        """Hand the learner one transition of a step it drove, with its own reward; returns the reward.
+
+        With ``terminal_on_exit`` the step is terminal for the learner when the module does not apply
+        to ``next_observation`` (``truncated`` then changes nothing: a terminal step never bootstraps).
+        """
         reward = self.reward(info)
+        if self.terminal_on_exit and not terminated:
+            terminated = not self.applies(next_observation)
         self.learner.observe(
             self.view.select(observation),
             action_index,

@@ -12,7 +12,10 @@ after, the index of its own command, its own reward from ``info``, the env's ter
 truncated). A module that was suppressed, inapplicable, or not needed (its channel went to a
 higher module) learns **nothing** on that step: no world-model record, no Q update, no planning
 sweep, no step counted (its ``num_timesteps`` counts exactly the steps it drove). Its experience
-is thus a sequence of one-step transitions with gaps; where it was not in control its Q-values are
+is thus a sequence of one-step transitions with gaps (options, docs/subsumption.md: ``learning:
+all_applicable`` lets every applicable module of the channel learn from the command that ran;
+``arbitration: most_cautious`` executes the lowest applicable acceleration; a layer's
+``terminal_on_exit`` ends its episode where it stops applying); where it was not in control its Q-values are
 never updated (they stay 0), so with the default stack's rewards leaving its situations behaves
 like reaching a terminal state of its subtask. A command the filter refused still counts as the
 module's: it was executed as far as the filter allowed, and the module learns the filter penalty.
@@ -151,9 +154,10 @@ class SubsumptionStack(SB3Surface):
                 except ValueError as error:
                     raise ConfigError(str(error), key=key) from None
             reward = ModuleReward(layer.reward) if module_type.learns else None
-            modules.append(Module(layer.name, layer.type, learner, view, condition, reward, module_type.learns))
+            exits = bool(getattr(layer, "terminal_on_exit", False))
+            modules.append(Module(layer.name, layer.type, learner, view, condition, reward, module_type.learns, exits))
         self.modules = modules
-        self.arbiter = Arbiter(modules, config.defaults.model_dump(), lateral=lateral)
+        self.arbiter = Arbiter(modules, config.defaults.model_dump(), lateral=lateral, arbitration=config.arbitration)
         #: per module: steps it drove (its command executed), steps it applied but was suppressed
         self.wins = [0] * len(modules)
         self.suppressions = [0] * len(modules)
@@ -186,7 +190,8 @@ class SubsumptionStack(SB3Surface):
         return np.array([self._decision.action], dtype=np.int64)
 
     def _learn_transition(self, index, obs, action, reward, next_obs, terminated, truncated, info) -> None:
-        """Each *winning learning* module learns from the step, with its own reward (module docstring)."""
+        """Each *winning learning* module learns from the step, with its own reward (module docstring);
+        with ``learning: all_applicable`` so does every suppressed one, with the command that ran."""
         decision, modules = self._decision, self.modules
         for channel, i in decision.winners.items():
             if i is None:
@@ -195,8 +200,12 @@ class SubsumptionStack(SB3Surface):
             module = modules[i]
             if module.learns:
                 module.learn(obs, decision.indices[channel], info, next_obs, terminated, truncated)
+        everyone = self.config.learning == "all_applicable"
         for i in decision.suppressed:
             self.suppressions[i] += 1
+            module = modules[i]
+            if everyone and module.learns:
+                module.learn(obs, decision.indices[module.channel], info, next_obs, terminated, truncated)
         self._carried = self._next_carried
 
     def _start_episode(self, index: int) -> None:

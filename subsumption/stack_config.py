@@ -44,6 +44,7 @@ from envs.commands import ACCELERATIONS_FTPS2
 from envs.env_config import PharosConfig
 from icarus.config import BinSpecField, IcarusConfig
 from icarus_common.errors import config_error_from_validation
+from subsumption.arbiter import ARBITRATIONS
 from subsumption.layers import MODULE_TYPES, LayerConfig
 from subsumption.percept_view import KNOWN_PERCEPTS
 
@@ -191,6 +192,18 @@ class StackConfig(BaseModel):
         description="percept -> bins, shared by every learning module without its own learner.discretizer",
     )
     defaults: ChannelDefaults = Field(default_factory=ChannelDefaults)
+    arbitration: Literal[ARBITRATIONS] = Field(
+        "priority",
+        description="priority: the highest applicable module wins its channel (the paper's section 5, after Mahadevan "
+        "& Connell 1991); most_cautious: the lowest acceleration any applicable longitudinal module asks for "
+        "(chosen here; docs/subsumption.md)",
+    )
+    learning: Literal["winner", "all_applicable"] = Field(
+        "winner",
+        description="winner: only the module whose command ran learns from a step (as Mahadevan & Connell's "
+        "modules learn while in control); all_applicable: every applicable learning module of the channel learns "
+        "from it, with the command that ran (Q-learning is off-policy; chosen here)",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> StackConfig:
