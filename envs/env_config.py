@@ -224,7 +224,7 @@ class FilterConfig(_Section):
         description="refuse an acceleration after which a rear-end collision (the leader holding its speed, the "
         "robot then braking at -20 ft/s^2) or a red-light violation can no longer be avoided; the nearest safe "
         "acceleration runs, with longitudinal_filter_reward and a reason in info['filtered']. Paper section 2 "
-        "(\"If the effect of such command would be catastrophic, then it must be filtered out\"); off: the "
+        '("If the effect of such command would be catastrophic, then it must be filtered out"); off: the '
         "released tasks",
     )
     shield_leader_braking_ftps2: Number = Field(

@@ -43,7 +43,10 @@ class StoppableConfig(BaseModel):
     distance: str = Field(..., description="percept: ft to the point to stop before (e.g. distance_to_stop_line)")
     speed: str = Field("speed", description="percept: the robot's speed, ft/s")
     braking_ftps2: float = Field(
-        20.0, gt=0, allow_inf_nan=False, description="ft/s^2 of braking (default 20: the hardest command, paper section 3)"
+        20.0,
+        gt=0,
+        allow_inf_nan=False,
+        description="ft/s^2 of braking (default 20: the hardest command, paper section 3)",
     )
 
     @field_validator("distance", "speed")
@@ -116,9 +119,9 @@ class ConditionConfig(BaseModel):
             raise ValueError("'in' cannot be combined with 'below', 'above' or 'at_least'")
         if self.above is not None and self.at_least is not None:
             raise ValueError("give 'above' or 'at_least', not both")
-        low = self.above if self.above is not None else self.at_least
+        name, low = ("above", self.above) if self.above is not None else ("at_least", self.at_least)
         if self.below is not None and low is not None and not low < self.below:
-            raise ValueError(f"'{'above' if self.above is not None else 'at_least'}' ({low}) must be less than 'below' ({self.below})")
+            raise ValueError(f"'{name}' ({low}) must be less than 'below' ({self.below})")
 
     @model_serializer(mode="plain")
     def _compact(self) -> Any:

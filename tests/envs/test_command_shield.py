@@ -7,8 +7,8 @@ import pytest
 
 import envs  # noqa: F401
 from envs.command_filter import (
-    RED_LIGHT_UNAVOIDABLE,
     REAR_END_UNAVOIDABLE,
+    RED_LIGHT_UNAVOIDABLE,
     FilterResult,
     ShieldFacts,
     closest_gap_ft,
@@ -23,7 +23,9 @@ TOP = 131.25
 
 
 def leader(gap, speed_ftps=40.0, leader_speed=0.0, braking=0.0):
-    return ShieldFacts(speed_ftps, TOP, 0.5, leader_gap_ft=gap, leader_speed_ftps=leader_speed, leader_braking_ftps2=braking)
+    return ShieldFacts(
+        speed_ftps, TOP, 0.5, leader_gap_ft=gap, leader_speed_ftps=leader_speed, leader_braking_ftps2=braking
+    )
 
 
 def test_plus_20_is_unsafe_and_0_is_safe_behind_a_stopped_car_70_ft_ahead():
@@ -36,7 +38,11 @@ def test_plus_20_is_unsafe_and_0_is_safe_behind_a_stopped_car_70_ft_ahead():
     # +5: 20.625 ft, then 42.5 ft/s: 45.156 ft, 65.78 in all (safe); +10: 21.25 + 50.625 = 71.875 (unsafe).
     result = FilterResult(20.0, "keep")
     shield_command(result, facts, ACCELERATIONS_FTPS2, -1.0)
-    assert (result.acceleration_ftps2, result.reasons, result.longitudinal_penalty) == (5.0, [REAR_END_UNAVOIDABLE], -1.0)
+    assert (result.acceleration_ftps2, result.reasons, result.longitudinal_penalty) == (
+        5.0,
+        [REAR_END_UNAVOIDABLE],
+        -1.0,
+    )
 
 
 def test_a_leader_at_its_speed_and_a_braking_leader():
@@ -103,7 +109,7 @@ def behind_a_stopped_car(shield):
 
 def test_the_env_shield_refuses_with_a_penalty_and_a_reason():
     env = behind_a_stopped_car(shield=True)
-    _, reward, _, _, info = env.step(env.unwrapped.encode_command(20.0, "keep"))
+    _, _, _, _, info = env.step(env.unwrapped.encode_command(20.0, "keep"))
     assert info["filtered"] == ["rear_end_unavoidable"] and info["acceleration_ftps2"] == 5.0
     assert info["filter_penalties"] == {"longitudinal": -1.0, "lateral": 0.0}
     # Before any step (70 ft, 40 ft/s): -5 needs 19.375 + 37.5^2 / 40 = 54.5 ft, +5 65.8 ft, +10 71.9 ft:

@@ -67,7 +67,10 @@ def test_condition_forms_round_trip_and_list_their_percepts():
 @pytest.mark.parametrize(
     "condition, message",
     [
-        ({"percept": "light_state", "in": [2], "below": 3}, "'in' cannot be combined with 'below', 'above' or 'at_least'"),
+        (
+            {"percept": "light_state", "in": [2], "below": 3},
+            "'in' cannot be combined with 'below', 'above' or 'at_least'",
+        ),
         ({"percept": "speed", "above": 1, "at_least": 1}, "give 'above' or 'at_least', not both"),
         ({"percept": "speed", "at_least": 5, "below": 5}, "'at_least' (5.0) must be less than 'below' (5.0)"),
         ({"in": [1]}, "'in' needs a 'percept'"),
@@ -140,7 +143,9 @@ def test_per_module_learner_settings_reach_the_modules_icarus():
         },
     }
     stack = SubsumptionStack(
-        gym.make("pharos-accel-v0"), {"discretizer": {"speed": [0, 130], "gap_ahead": [0, 501]}, "layers": [layer]}, seed=0
+        gym.make("pharos-accel-v0"),
+        {"discretizer": {"speed": [0, 130], "gap_ahead": [0, 501]}, "layers": [layer]},
+        seed=0,
     )
     icarus = stack.module("free").learner
     assert np.all(icarus.q_table.to_array() == -1.0)  # one state x 7 actions, every value initial_q
@@ -167,8 +172,13 @@ def test_learner_defaults_and_stack_defaults_are_unchanged():
 
 
 def test_every_applicable_module_learns_the_command_that_ran():
-    close = {"name": "close", "type": "icarus", "channel": "longitudinal", "percepts": ["speed", "gap_ahead"],
-             "applicability": {"percept": "gap_ahead", "below": 100}}
+    close = {
+        "name": "close",
+        "type": "icarus",
+        "channel": "longitudinal",
+        "percepts": ["speed", "gap_ahead"],
+        "applicability": {"percept": "gap_ahead", "below": 100},
+    }
     free = {"name": "free", "type": "icarus", "channel": "longitudinal", "percepts": ["speed", "gap_ahead"]}
     bins = {"speed": [0, 130], "gap_ahead": [0, 100, 501]}
     for learning in ("winner", "all_applicable"):
@@ -211,7 +221,9 @@ def test_the_street_stack_file_builds_and_its_modules_apply_where_documented():
     assert not stop_line.applies(full(speed=44, distance_to_stop_line=45, light_state=3, stop_line_kind=1))
     assert not stop_line.applies(full(speed=40, distance_to_stop_line=60, light_state=1, stop_line_kind=1))
     assert stop_sign.applies(full(speed=40, distance_to_stop_line=100, stop_line_kind=2))
-    assert follow.applies(full(gap_ahead=150, closing_speed=0)) and not follow.applies(full(gap_ahead=150, closing_speed=-5))
+    assert follow.applies(full(gap_ahead=150, closing_speed=0)) and not follow.applies(
+        full(gap_ahead=150, closing_speed=-5)
+    )
     assert follow.applies(full(gap_ahead=40, closing_speed=-5))
     assert stop_line.terminal_on_exit and not stack.modules[-1].terminal_on_exit
     assert stack.module("stop_line").reward.config.progress == 0.0
