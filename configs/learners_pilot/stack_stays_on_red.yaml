@@ -1,0 +1,75 @@
+# configs/street_stack_v0.yaml with the stop-line module applying on yellow/red within 150 ft whether
+# or not a stop is still possible. Why (python -m tools.stack_diagnosis on the pilot's new_stack
+# seed 0): with `stoppable` in its condition and terminal_on_exit, the module's best move was to
+# leave its zone by making the stop impossible (exit is terminal, worth 0 against -1 for its untried
+# commands): e.g. +10 ft/s^2 at 30 ft/s, 27 ft before a red line, the only command tried there; the
+# acceleration module, which does not see the light, then ran the red. Here the module keeps the
+# channel until the light turns green or its line is behind it, so the violation is its own.
+name: stack_stays_on_red
+env:
+  id: pharos-street-v0
+  config:
+    road: {preset: intersections}
+    percepts: [speed, gap_ahead, closing_speed, distance_to_stop_line, stop_line_kind, light_state, light_time]
+agent:
+  algorithm: subsumption
+  defaults: {longitudinal: 0.0}
+  arbitration: priority
+  learning: winner
+  discretizer:                      # envs.street.task.street_discretizer, plus closing_speed's bins
+    speed: [-0.1, 1.25, 6.25, 13.75, 21.25, 28.75, 33.75, 38.75, 41.25, 43.75, 48.75, 60.0, 121.0]
+    gap_ahead: [0.0, 25.0, 50.0, 100.0, 200.0, 499.9, 501.0]
+    closing_speed: [-132.0, -10.0, -2.5, 2.5, 10.0, 132.0]
+    distance_to_stop_line: [0.0, 10.0, 20.0, 30.0, 50.0, 80.0, 120.0, 150.0, 499.9, 501.0]
+    stop_line_kind: [-0.5, 0.5, 1.5, 2.5]
+    light_state: [-0.5, 0.5, 1.5, 2.5, 3.5]
+    light_time: [0.0, 1.5, 3.0, 601.0]
+  layers:
+    - name: stop_line
+      type: icarus
+      channel: longitudinal
+      percepts: [speed, gap_ahead, distance_to_stop_line, light_state, light_time]
+      applicability:
+        all:
+          - {percept: light_state, in: [2, 3]}
+          - {percept: distance_to_stop_line, below: 150.0}
+      reward: {progress: 0.0, speed_limit: -2.0, collision: -10.0, longitudinal_filter: 1.0, lateral_filter: 0.0,
+               constant: 0.0, violation: -5.0, bend_speed: 0.0}
+      terminal_on_exit: true
+      learner: &learner {alpha: 0.5, initial_q: -1.0, untried_actions: avoid, model: counts}
+    - name: stop_sign
+      type: icarus
+      channel: longitudinal
+      percepts: [speed, gap_ahead, distance_to_stop_line]
+      applicability:
+        all:
+          - {percept: stop_line_kind, in: [2]}
+          - {percept: distance_to_stop_line, below: 150.0}
+      reward: {progress: 0.0, speed_limit: -2.0, collision: -10.0, longitudinal_filter: 1.0, lateral_filter: 0.0,
+               constant: -0.01, violation: -5.0, bend_speed: 0.0}
+      terminal_on_exit: true
+      learner: *learner
+    - name: car_following
+      type: icarus
+      channel: longitudinal
+      percepts: [speed, gap_ahead, closing_speed]
+      applicability:
+        any:
+          - {percept: gap_ahead, below: 50.0}
+          - all: [{percept: gap_ahead, below: 200.0}, {percept: closing_speed, above: -2.5}]
+      reward: {progress: 0.01, speed_limit: -2.0, collision: -10.0, longitudinal_filter: 1.0, lateral_filter: 0.0,
+               constant: -0.01, violation: -5.0, bend_speed: 0.0}
+      terminal_on_exit: true
+      learner: *learner
+    - name: acceleration
+      type: icarus
+      channel: longitudinal
+      percepts: [speed, gap_ahead]
+      applicability: always
+      reward: {progress: 0.01, speed_limit: -2.0, collision: -10.0, longitudinal_filter: 1.0, lateral_filter: 0.0,
+               constant: -0.01, violation: -5.0, bend_speed: 0.0}
+      learner: *learner
+budget: {timesteps: 10000}
+seed: 0
+evaluation: {interval: 1000, episodes: 1}
+output: {folder: "runs/{name}-{seed}", checkpoint_interval: 5000, plot: true}
