@@ -17,7 +17,9 @@ class RobotCommandAction(ActionType):
     ``act()`` never raises for an inappropriate command: it filters it (``last_filter``) and executes
     the rest. It raises ValueError only for an index outside the action space (a caller bug).
     With ``shield`` the filter also refuses an acceleration after which a rear-end collision or a
-    red-light violation can no longer be avoided (``envs.command_filter.shield_command``).
+    red-light violation can no longer be avoided (``envs.command_filter.shield_command``); left out,
+    ``shield`` and ``shield_leader_braking_ftps2`` are the env's ``filter.*`` keys, so a task's own
+    action type (a subclass built with the first four arguments) obeys them too.
     """
 
     def __init__(
@@ -26,12 +28,15 @@ class RobotCommandAction(ActionType):
         lateral: bool,
         longitudinal_penalty: float,
         lateral_penalty: float,
-        shield: bool = False,
-        shield_leader_braking_ftps2: float = 0.0,
+        shield: bool | None = None,
+        shield_leader_braking_ftps2: float | None = None,
     ) -> None:
         super().__init__(env)
         self.lateral = lateral
-        self.shield = bool(shield)
+        options = getattr(getattr(env, "settings", None), "filter", None)  # None: from the env's filter.* keys
+        self.shield = bool(getattr(options, "shield", False) if shield is None else shield)
+        if shield_leader_braking_ftps2 is None:
+            shield_leader_braking_ftps2 = getattr(options, "shield_leader_braking_ftps2", 0.0)
         self.shield_leader_braking_ftps2 = float(shield_leader_braking_ftps2)
         self.longitudinal_penalty = float(longitudinal_penalty)
         self.lateral_penalty = float(lateral_penalty)
