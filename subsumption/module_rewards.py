@@ -11,6 +11,7 @@ channel's part of the command was filtered), plus a constant per step::
       + longitudinal_filter * info["filter_penalties"]["longitudinal"]
       + lateral_filter * info["filter_penalties"]["lateral"] + constant
       [+ violation * info["rewards"]["violation"] + bend_speed * info["rewards"]["bend_speed"]]
+      [+ violation_committed * info["rewards"]["violation_committed"]]   (pharos-street-v1)
 
 Defaults are the env's own step reward (``docs/environment.md``: progress 0.01 per ft, -2 per second
 above the limit, -10 for a collision, each filter penalty as charged), so a module with the default
@@ -27,10 +28,12 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from envs.env_config import PharosConfig
 from envs.street.config import StreetConfig
+from envs.street.config_v1 import StreetV1Config
 
 #: the env's default config, whose reward weights the module defaults are (not copies of them)
 _ENV_DEFAULTS = PharosConfig()
 _STREET_DEFAULTS = StreetConfig()
+_STREET_V1_DEFAULTS = StreetV1Config()
 
 #: weight field -> (info key, key inside it)
 SOURCES: dict[str, tuple[str, str]] = {
@@ -41,10 +44,11 @@ SOURCES: dict[str, tuple[str, str]] = {
     "lateral_filter": ("filter_penalties", "lateral"),
     "violation": ("rewards", "violation"),
     "bend_speed": ("rewards", "bend_speed"),
+    "violation_committed": ("rewards", "violation_committed"),
 }
 
 #: terms only an env with traffic rules reports (pharos-street-v0): absent elsewhere, they add nothing
-OPTIONAL_TERMS = frozenset({"violation", "bend_speed"})
+OPTIONAL_TERMS = frozenset({"violation", "bend_speed", "violation_committed"})
 
 
 class ModuleRewardConfig(BaseModel):
@@ -83,6 +87,13 @@ class ModuleRewardConfig(BaseModel):
         _STREET_DEFAULTS.bend_speed_reward,
         allow_inf_nan=False,
         description="per s in a bend too fast (pharos-street-v0's bend_speed_reward -2; nothing on the highway tasks)",
+    )
+    violation_committed: float = Field(
+        _STREET_V1_DEFAULTS.violation_committed_reward,
+        allow_inf_nan=False,
+        description="per violation on the decision it became unavoidable (pharos-street-v1's "
+        "violation_committed_reward -5; nothing where the env does not report it). On v1, whose "
+        "violation_reward is 0, give violation: 0 so a crossing is not charged twice",
     )
 
 

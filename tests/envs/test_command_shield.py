@@ -123,3 +123,11 @@ def test_the_shield_is_off_by_default():
     assert env.unwrapped.settings.filter.shield is False
     _, _, _, _, info = env.step(env.unwrapped.encode_command(20.0, "keep"))
     assert info["filtered"] == [] and info["acceleration_ftps2"] == 20.0
+
+
+@pytest.mark.parametrize("env_id", ["pharos-street-v0", "pharos-street-v1"])
+def test_every_street_action_type_obeys_the_filter_keys(env_id):
+    on = gym.make(env_id, config={"filter": {"shield": True, "shield_leader_braking_ftps2": 19.7}}).unwrapped
+    off = gym.make(env_id).unwrapped
+    assert (on.action_type.shield, on.action_type.shield_leader_braking_ftps2) == (True, 19.7)
+    assert (off.action_type.shield, off.action_type.shield_leader_braking_ftps2) == (False, 0.0)

@@ -43,8 +43,9 @@ def test_the_default_stack_rewards_are_bit_for_bit_the_committed_ones():
     ]
     for layer, reward in zip(DEFAULT_LAYERS, committed, strict=True):
         assert {k: v.hex() for k, v in layer["reward"].items()} == {k: v.hex() for k, v in reward.items()}
-    # violation and bend_speed (issue 13) are read only on pharos-street-v0: elsewhere they add nothing
-    street_terms = {"violation": -5.0, "bend_speed": -2.0}
+    # violation and bend_speed are read only on the streets, violation_committed only on pharos-street-v1:
+    # elsewhere they add nothing
+    street_terms = {"violation": -5.0, "bend_speed": -2.0, "violation_committed": -5.0}
     assert [layer.reward.model_dump() for layer in StackConfig().layers] == [
         {**reward, **street_terms} for reward in committed
     ]

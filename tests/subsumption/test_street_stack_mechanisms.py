@@ -227,3 +227,30 @@ def test_the_street_stack_file_builds_and_its_modules_apply_where_documented():
     assert follow.applies(full(gap_ahead=40, closing_speed=-5))
     assert stop_line.terminal_on_exit and not stack.modules[-1].terminal_on_exit
     assert stack.module("stop_line").reward.config.progress == 0.0
+
+
+def test_the_v1_street_stack_file_builds_on_v1_and_reads_the_stopping_margin():
+    data = load_yaml_file(ROOT / "configs" / "street_stack_v1.yaml")
+    env = gym.make(data["env"]["id"], config=data["env"]["config"])
+    stack = SubsumptionStack(env, {k: v for k, v in data["agent"].items() if k != "algorithm"}, seed=0)
+    names = env.unwrapped.percept_names
+    at = {n: i for i, n in enumerate(names)}
+    row = np.zeros(len(names), np.float32)
+    row[at["distance_to_stop_line"]], row[at["light_state"]], row[at["gap_ahead"]] = 60, 3, 500
+    stop_line = stack.module("stop_line")
+    for margin, applies in ((0.0, True), (-0.5, False), (12.0, True)):
+        row[at["stopping_margin_ft"]] = margin
+        assert stop_line.applies(row) is applies
+    # its reward: -5 per committed violation, nothing for the crossing itself (v1 charges it earlier)
+    info = {
+        "rewards": {
+            "progress": 20.0,
+            "speed_limit": 0.0,
+            "collision": 0.0,
+            "violation": 1.0,
+            "violation_committed": 1.0,
+        },
+        "filter_penalties": {"longitudinal": 0.0, "lateral": 0.0},
+    }
+    assert stop_line.reward(info) == -5.0
+    assert stack.module("acceleration").reward(info) == pytest.approx(0.01 * 20 - 0.01 - 5.0)

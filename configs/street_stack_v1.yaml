@@ -1,0 +1,80 @@
+# The street stack of configs/street_stack_v0.yaml on pharos-street-v1 (docs/subsumption.md, "The
+# street stack"), with v1's percepts: the stop-line module applies on yellow or red while
+# stopping_margin_ft >= 0 (a stop at 20 ft/s^2 is still possible); v1 charges a violation on the
+# decision after which it became unavoidable (violation_committed), so the decision that makes a stop
+# impossible is the stop-line module's own and costs it -5 (the pilot's diagnosis on v0: leaving its
+# zone that way was its best move there, docs/subsumption.md). Rewards use violation_committed and
+# not violation (v1's violation_reward is 0), v1's time term as a constant (-0.02/s x 0.5 s).
+# The stop-sign module reads cross_gap_enough. Bins: the env's default_discretizer.
+#   python -m lab.cli train configs/street_stack_v1.yaml
+name: street_stack_v1
+env:
+  id: pharos-street-v1
+  config:
+    road: {preset: intersections}
+agent:
+  algorithm: subsumption
+  defaults: {longitudinal: 0.0}
+  arbitration: priority
+  learning: winner
+  discretizer:                      # pharos-street-v1's default_discretizer on this preset
+    speed: [-0.1, 1.25, 6.25, 13.75, 21.25, 28.75, 33.75, 38.75, 41.25, 43.75, 48.75, 60.0, 121.0]
+    gap_ahead: [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 35.0, 50.0, 100.0, 200.0, 499.9, 501.0]
+    closing_speed: [-132.0, -10.0, -2.5, 2.5, 5.0, 10.0, 20.0, 132.0]
+    distance_to_stop_line: [0.0, 10.0, 20.0, 30.0, 50.0, 80.0, 120.0, 150.0, 499.9, 501.0]
+    stop_line_kind: [-0.5, 0.5, 1.5, 2.5]
+    light_state: [-0.5, 0.5, 1.5, 2.5, 3.5]
+    light_time: [0.0, 1.5, 3.0, 601.0]
+    stopping_margin_ft: [-400.0, -20.0, -10.0, -5.0, 0.0, 5.0, 10.0, 20.0, 40.0, 80.0, 150.0, 499.9, 501.0]
+    light_time_left_s: [-0.5, 0.01, 1.0, 2.0, 3.0, 61.0]
+    cross_gap_enough: [-0.5, 0.5, 1.5, 2.5]
+  layers:
+    - name: stop_line
+      type: icarus
+      channel: longitudinal
+      percepts: [speed, gap_ahead, stopping_margin_ft, light_state, light_time_left_s]
+      applicability:
+        all:
+          - {percept: light_state, in: [2, 3]}
+          - {percept: distance_to_stop_line, below: 150.0}
+          - {percept: stopping_margin_ft, at_least: 0.0}
+      reward: {progress: 0.0, speed_limit: -2.0, collision: -10.0, longitudinal_filter: 1.0, lateral_filter: 0.0,
+               constant: 0.0, violation: 0.0, violation_committed: -5.0, bend_speed: 0.0}
+      terminal_on_exit: true
+      learner: &learner {alpha: 0.5, initial_q: -1.0, untried_actions: avoid, model: counts}
+    - name: stop_sign
+      type: icarus
+      channel: longitudinal
+      percepts: [speed, gap_ahead, distance_to_stop_line, cross_gap_enough]
+      applicability:
+        all:
+          - {percept: stop_line_kind, in: [2]}
+          - {percept: distance_to_stop_line, below: 150.0}
+      reward: {progress: 0.0, speed_limit: -2.0, collision: -10.0, longitudinal_filter: 1.0, lateral_filter: 0.0,
+               constant: -0.01, violation: 0.0, violation_committed: -5.0, bend_speed: 0.0}
+      terminal_on_exit: true
+      learner: *learner
+    - name: car_following
+      type: icarus
+      channel: longitudinal
+      percepts: [speed, gap_ahead, closing_speed]
+      applicability:
+        any:
+          - {percept: gap_ahead, below: 50.0}
+          - all: [{percept: gap_ahead, below: 200.0}, {percept: closing_speed, above: -2.5}]
+      reward: {progress: 0.01, speed_limit: -2.0, collision: -10.0, longitudinal_filter: 1.0, lateral_filter: 0.0,
+               constant: -0.01, violation: 0.0, violation_committed: -5.0, bend_speed: 0.0}
+      terminal_on_exit: true
+      learner: *learner
+    - name: acceleration
+      type: icarus
+      channel: longitudinal
+      percepts: [speed, gap_ahead]
+      applicability: always
+      reward: {progress: 0.01, speed_limit: -2.0, collision: -10.0, longitudinal_filter: 1.0, lateral_filter: 0.0,
+               constant: -0.01, violation: 0.0, violation_committed: -5.0, bend_speed: 0.0}
+      learner: *learner
+budget: {timesteps: 10000}
+seed: 0
+evaluation: {interval: 1000, episodes: 1}
+output: {folder: "runs/{name}-{seed}", checkpoint_interval: 5000, plot: true}
