@@ -1,6 +1,6 @@
 # The pilot's follow-up (3 seeds x 10,000 steps): the stop-line module without the `stoppable` test
 # (configs/learners_pilot/stack_stays_on_red.yaml; why: its header), with and without the shield.
-#   nice -n 10 python -m lab.cli compare configs/learners_pilot/compare_learners_followup.yaml --out results/learners_pilot/followup
+#   nice -n 10 python -m lab.cli compare configs/learners_pilot/compare_learners_followup.yaml --out runs/learners_pilot/followup
 name: learners_followup
 env:
   id: pharos-street-v0

@@ -3,7 +3,7 @@
 # with the safety shield, and one-change ablations, on held-out streets of pharos-street-v0's
 # intersections preset. The env adds the closing_speed percept to the observation (the old stack
 # does not read it, so it learns as before).
-#   nice -n 10 python -m lab.cli compare configs/learners_pilot/compare_learners_pilot.yaml --out results/learners_pilot
+#   nice -n 10 python -m lab.cli compare configs/learners_pilot/compare_learners_pilot.yaml --out runs/learners_pilot
 name: learners_pilot
 env:
   id: pharos-street-v0

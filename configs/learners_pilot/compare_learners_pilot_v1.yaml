@@ -1,7 +1,7 @@
 # The pilot on pharos-street-v1 (3 seeds x 10,000 steps): one signal and one stop sign, no other
 # traffic (intersection_no_traffic), the old stack (configs/street_subsumption_intersections.yaml's
 # layers) against configs/street_stack_v1.yaml, with and without the shield.
-#   nice -n 10 python -m lab.cli compare configs/learners_pilot/compare_learners_pilot_v1.yaml --out results/learners_pilot/v1_intersection_no_traffic
+#   nice -n 10 python -m lab.cli compare configs/learners_pilot/compare_learners_pilot_v1.yaml --out runs/learners_pilot/v1_intersection_no_traffic
 name: learners_pilot_v1
 env:
   id: pharos-street-v1
