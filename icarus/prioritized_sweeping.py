@@ -149,30 +149,29 @@ class PrioritizedSweeping:
         """Up to ``limit`` queue pops, each a backup of the popped pair and a re-prioritisation of
         its state's predecessors; returns the number of updates made.
 
-        One loop for both models, with :class:`PriorityQueue`'s push and pop and
-        :meth:`QTable.update` inlined for speed (``benchmarks/planning_speed.py``). The backups
-        are the model's ``target`` written out: the deterministic model's ``r + discount * V(y)``,
-        or the counts model's expectation. A deterministic predecessor link holds the transition's
-        reward, so its backup is ``r + gamma * v`` (linked transitions are non-terminal); a counts
-        predecessor is backed up in full. The model kind is tested once per pop, not per
-        predecessor, so each kind's inner loop is as short as it can be.
+        One loop for both models, with :class:`PriorityQueue`'s pop and :meth:`QTable.update`
+        inlined for speed (``benchmarks/planning_speed.py``); the model's backup and the
+        predecessors' re-queueing are one call per pop (closures bound once per sweep). The
+        backups are the model's ``target`` written out: the deterministic model's
+        ``r + discount * V(y)``, or the counts model's expectation. A
+        deterministic predecessor link holds the transition's reward, so its backup is
+        ``r + gamma * v`` (linked transitions are non-terminal); a counts predecessor is backed up
+        in full.
         """
         q = self.q_table
         values, state_values, n_actions = q.values, q.state_values, q.n_actions
         model = self.model
-        reward, predecessors, gamma = model.reward, model.predecessors, model.gamma
         expected = isinstance(model, CountsModel)
-        successors = model.successors if expected else None
-        discount = None if expected else model.discount
-        next_state = None if expected else model.next_state
+        target_of = (_expected_target if expected else _sampled_target)(model, state_values)
+        requeue = _expected_requeue(self) if expected else _deterministic_requeue(self)
+        predecessors = model.predecessors
         queue = self.queue
         heap, entries = queue.heap, queue.entries
         get = entries.get
-        heappop, heappush = heapq.heappop, heapq.heappush
-        alpha, delta = self.alpha, self.delta
+        heappop = heapq.heappop
+        alpha = self.alpha
         counts = model.count if self.one_over_n else None  # the tries per pair, for max(alpha, 1/n)
         # Stale entries are dropped whenever they make up more than half the heap.
-        compact = queue.compact
         cap = 2 * len(entries) + 1024
         done = 0
         while done < limit and entries:
@@ -182,21 +181,11 @@ class PrioritizedSweeping:
                 continue  # stale: the key was promoted since this entry was pushed
             del entries[key]
             if len(heap) > cap:
-                compact()
+                queue.compact()
                 cap = 2 * len(heap) + 1024
-            if expected:
-                target = reward[key]
-                for y, w in successors[key]:
-                    target += w * state_values[y]
-            else:
-                target = reward[key] + discount[key] * state_values[next_state[key]]
-            rate = alpha
-            if counts is not None:
-                rate = 1.0 / counts[key]
-                if rate < alpha:
-                    rate = alpha
+            rate = alpha if counts is None else max(alpha, 1.0 / counts[key])
             old = values[key]
-            new = old + rate * (target - old)
+            new = old + rate * (target_of(key) - old)
             values[key] = new
             done += 1
             state = key // n_actions
@@ -207,32 +196,76 @@ class PrioritizedSweeping:
                 start = state * n_actions
                 state_values[state] = v = max(values[start : start + n_actions])
             preds = predecessors[state]
-            if not preds:
-                continue
-            if expected:
-                for p in preds:
-                    e = reward[p]
-                    for y, w in successors[p]:
-                        e += w * state_values[y]
-                    e -= values[p]
-                    if e < 0.0:
-                        e = -e
-                    if e > delta:
-                        current = get(p)
-                        if current is None or e > -current[0]:
-                            entry = (-e, p)
-                            entries[p] = entry
-                            heappush(heap, entry)
-            else:
-                gv = gamma * v
-                for p, r in preds.items():
-                    e = r + gv - values[p]
-                    if e < 0.0:
-                        e = -e
-                    if e > delta:
-                        current = get(p)
-                        if current is None or e > -current[0]:
-                            entry = (-e, p)
-                            entries[p] = entry
-                            heappush(heap, entry)
+            if preds:
+                requeue(preds, v)
         return done
+
+
+def _sampled_target(model: DeterministicModel, state_values: list[float]):
+    """``key -> r + discount * V(y)``, the deterministic model's backup."""
+    reward, discount, next_state = model.reward, model.discount, model.next_state
+    return lambda key: reward[key] + discount[key] * state_values[next_state[key]]
+
+
+def _expected_target(model: CountsModel, state_values: list[float]):
+    """``key -> r + sum_y w * V(y)``, the counts model's expected backup."""
+    reward, successors = model.reward, model.successors
+
+    def target(key: int) -> float:
+        value = reward[key]
+        for y, w in successors[key]:
+            value += w * state_values[y]
+        return value
+
+    return target
+
+
+def _deterministic_requeue(learner: PrioritizedSweeping):
+    """``(preds, v) ->`` queue every predecessor ``p`` (link reward ``r``) whose backup
+    ``r + gamma * v`` moved by more than delta; the lookups bound once per sweep."""
+    values, delta = learner.q_table.values, learner.delta
+    entries, heap = learner.queue.entries, learner.queue.heap
+    get, heappush = entries.get, heapq.heappush
+    gamma = learner.model.gamma
+
+    def requeue(preds: dict[int, float], v: float) -> None:
+        gv = gamma * v
+        for p, r in preds.items():
+            e = r + gv - values[p]
+            if e < 0.0:
+                e = -e
+            if e > delta:
+                current = get(p)
+                if current is None or e > -current[0]:
+                    entry = (-e, p)
+                    entries[p] = entry
+                    heappush(heap, entry)
+
+    return requeue
+
+
+def _expected_requeue(learner: PrioritizedSweeping):
+    """``(preds, v) ->`` queue every predecessor whose full expected backup moved by more than
+    delta (``v`` unused); the lookups bound once per sweep."""
+    q = learner.q_table
+    values, state_values, delta = q.values, q.state_values, learner.delta
+    reward, successors = learner.model.reward, learner.model.successors
+    entries, heap = learner.queue.entries, learner.queue.heap
+    get, heappush = entries.get, heapq.heappush
+
+    def requeue(preds, v: float) -> None:
+        for p in preds:
+            e = reward[p]
+            for y, w in successors[p]:
+                e += w * state_values[y]
+            e -= values[p]
+            if e < 0.0:
+                e = -e
+            if e > delta:
+                current = get(p)
+                if current is None or e > -current[0]:
+                    entry = (-e, p)
+                    entries[p] = entry
+                    heappush(heap, entry)
+
+    return requeue

@@ -103,7 +103,8 @@ class ModuleRewardConfig(StrictModel):
     )
     violation_committed: float = Field(
         _STREET_V1_DEFAULTS.violation_committed_reward,
-        allow_inf_nan=False,
+        ge=-MAX_REWARD_WEIGHT,
+        le=MAX_REWARD_WEIGHT,
         description="per violation on the decision it became unavoidable (pharos-street-v1's "
         "violation_committed_reward -5; nothing where the env does not report it). On v1, whose "
         "violation_reward is 0, give violation: 0 so a crossing is not charged twice",

@@ -321,7 +321,7 @@ def test_ablation_measures_each_row_under_every_named_definition_and_the_baselin
         ["| q-1", "strict"],
         ["| q-1", "lenient"],
     ]
-    with pytest.raises(ConfigError, match="^x.yaml: definitions.lenient.band: unknown key$"):
+    with pytest.raises(ConfigError, match=r"^x.yaml: definitions.lenient.band is an unknown key; did you mean 'band_ftps'\?$"):
         validate_model(AblationConfig, {"rows": {"a": []}, "definitions": {"lenient": {"band": 5}}}, source="x.yaml")
 
 
