@@ -19,9 +19,9 @@ import highway_env  # noqa: F401  (registers highway-fast-v0)
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # this checkout's envs, not the installed one
 
 import envs  # noqa: F401  (registers pharos-*)
-from envs.env_config import TRAFFIC_PRESETS
 from envs.street.config import STREET_PRESETS
 from envs.street.config_v1 import STREET_V1_PRESETS
+from envs.traffic import TRAFFIC_PRESETS
 
 
 def steps_per_second(env_id: str, steps: int, seed: int = 0, config: dict | None = None) -> float:

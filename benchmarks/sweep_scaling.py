@@ -135,7 +135,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=6, help="jobs per sweep (default: %(default)s)")
     parser.add_argument("--budget", type=int, default=6000, help="real steps per job (default: %(default)s)")
     parser.add_argument("--noop-jobs", type=int, default=100, help="empty jobs for Ray's overhead (default: 100)")
-    parser.add_argument("--out", type=Path, default=ROOT / "results" / "sweep_scaling")
+    parser.add_argument("--out", type=Path, default=ROOT / "runs" / "benchmarks" / "sweep_scaling")
     args = parser.parse_args()
     load_before = os.getloadavg()
     rows = [time_sweep(b, w, args.seeds, args.budget) for b in ("process", "ray") for w in (1, 2)]
