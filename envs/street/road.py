@@ -16,7 +16,8 @@ mu the tyre-road friction (``skid_friction``), the tyres cannot hold the curve: 
 from __future__ import annotations
 
 import math
-from bisect import bisect_right
+from bisect import bisect_left, bisect_right
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -93,6 +94,9 @@ class Street:
     pieces: list[tuple[float, object]] = field(default_factory=list)
     """(start ft, highway-env lane) of every drawn piece along the street, in order."""
     cross_streets: list[StraightLane] = field(default_factory=list)
+    _line_fts: list[float] = field(default_factory=list)
+    _bend_ends_ft: list[float] = field(default_factory=list)
+    """Sorted stop-line and bend-end positions, so the per-frame queries bisect instead of scanning the street."""
 
     @classmethod
     def build(
@@ -146,6 +150,8 @@ class Street:
             at += length
         if at < length_ft:
             street._draw_straight(at, length_ft - at, position, heading, junction=False)
+        street._line_fts = [line.line_ft for line in street.stop_lines]
+        street._bend_ends_ft = [bend.end_ft for bend in street.bends]
         return street
 
     def _set_limit(self, at_ft: float, limit_ftps: float) -> None:
@@ -225,32 +231,35 @@ class Street:
 
     def next_stop_line(self, front_ft: float) -> StopLine | None:
         """The first stop line at or ahead of ``front_ft``."""
-        for line in self.stop_lines:
-            if line.line_ft >= front_ft:
-                return line
-        return None
+        i = bisect_left(self._line_fts, front_ft)
+        return self.stop_lines[i] if i < len(self.stop_lines) else None
+
+    def stop_lines_from(self, x_ft: float) -> Iterator[StopLine]:
+        """The stop lines at or ahead of ``x_ft``, in order (a bisection, then one line per step taken)."""
+        for i in range(bisect_left(self._line_fts, x_ft), len(self.stop_lines)):
+            yield self.stop_lines[i]
 
     def bend_at_or_ahead(self, x_ft: float) -> Bend | None:
         """The bend ``x_ft`` is in, else the next one ahead."""
-        for bend in self.bends:
-            if bend.end_ft > x_ft:
-                return bend
-        return None
+        i = bisect_right(self._bend_ends_ft, x_ft)
+        return self.bends[i] if i < len(self.bends) else None
 
     def safe_speed_ftps(self, x_ft: float, deceleration_ftps2: float, horizon_ft: float) -> float:
         """The highest speed at centre position ``x_ft`` from which braking at ``deceleration_ftps2``
         meets every limit and bend advisory within ``horizon_ft`` ahead (sqrt(v_next^2 + 2 b d), d to the
         sign or the bend's start; both rules apply from the frame the car's centre passes them)."""
         safe = self.limit_at(x_ft)
-        for start, limit in zip(self.limit_starts_ft, self.limits_ftps):
-            d = start - x_ft
-            if 0 < d <= horizon_ft:
-                safe = min(safe, math.sqrt(limit * limit + 2 * deceleration_ftps2 * d))
-        for bend in self.bends:
+        starts, limits = self.limit_starts_ft, self.limits_ftps
+        for i in range(bisect_right(starts, x_ft), len(starts)):  # the limits ahead, in order, until the horizon
+            d = starts[i] - x_ft
+            if d > horizon_ft:
+                break
+            if d > 0:
+                safe = min(safe, math.sqrt(limits[i] * limits[i] + 2 * deceleration_ftps2 * d))
+        for i in range(bisect_right(self._bend_ends_ft, x_ft), len(self.bends)):  # from the one x_ft is in or before
+            bend = self.bends[i]
             if bend.start_ft - x_ft > horizon_ft:
                 break
-            if bend.end_ft <= x_ft:
-                continue
             d = max(bend.start_ft - x_ft, 0.0)
             safe = min(safe, math.sqrt(bend.advisory_ftps**2 + 2 * deceleration_ftps2 * d))
         return safe

@@ -61,7 +61,7 @@ class RobotRules:
         speed = float(robot.speed) * FT_PER_M
         previous = front if self._front_ft is None else self._front_ft
         self._front_ft = front
-        for line in self.street.stop_lines:
+        for line in self.street.stop_lines_from(min(front, previous)):  # those behind both can match neither test
             if line.line_ft > front + self.stop_zone_ft:
                 break
             if speed < self.stop_speed_ftps and line.line_ft - self.stop_zone_ft <= front <= line.line_ft:
