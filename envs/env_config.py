@@ -370,18 +370,13 @@ class PharosConfig(StrictModel):
         if self.percepts is not None:  # None: the task derives them (pharos-street-v0, from its road)
             check_percept_names(self.percepts, self.ALLOWED_PERCEPTS)
         z = self.zombies
-        lanes = getattr(self, "lanes_count", 1)
-        vehicles = z.count + 1
-        vehicles_key = "zombies.count"
-        if self.traffic is not None:
-            if z.count:
-                raise ConfigError(
-                    key="zombies.count",
-                    message=f"({z.count}) must be 0 when 'traffic' is set: the traffic section "
-                    "places the zombies (set traffic to null for the fixed zombies.* traffic)",
-                )
-            vehicles = most_zombies(self.traffic, self.segment_length_ft, lanes) + 1
-            vehicles_key = "traffic.count" if self.traffic.count is not None else "traffic.density_vpmpl"
+        if self.traffic is not None and z.count:
+            raise ConfigError(
+                key="zombies.count",
+                message=f"({z.count}) must be 0 when 'traffic' is set: the traffic section "
+                "places the zombies (set traffic to null for the fixed zombies.* traffic)",
+            )
+        vehicles, vehicles_key = self.most_vehicles()
         if z.count:
             if z.first_position_ft - z.position_jitter_ft < MIN_ZOMBIE_START_FT:
                 raise ConfigError(
@@ -397,16 +392,35 @@ class PharosConfig(StrictModel):
                     f"{z.first_position_ft:g} ft every {z.spacing_ft:g} ft reach {last:g} ft, "
                     f"beyond the {self.segment_length_ft:g} ft segment",
                 )
+        frames, per = self.frames_per_step()
         pair_frames = vehicles * (vehicles - 1) // 2 * frames
         up_to = "" if self.traffic is None else "up to "
         if pair_frames > MAX_PAIR_FRAMES_PER_DECISION:
             raise ConfigError(
                 key=vehicles_key,
-                message=f"{up_to}{vehicles - 1} zombies at {frames} physics frames per decision "
+                message=f"{up_to}{vehicles - 1} zombies at {frames} physics frames per {per} "
                 f"make {pair_frames:,} vehicle-pair updates per step, more than {MAX_PAIR_FRAMES_PER_DECISION:,} "
                 "(about 2 s); use fewer zombies or fewer frames per decision",
             )
         return self
+
+    def most_vehicles(self) -> tuple[int, str]:
+        """The most vehicles on the road in a lap (robot included), and the key that sets the number."""
+        if self.traffic is None:
+            return self.zombies.count + 1, "zombies.count"
+        lanes = getattr(self, "lanes_count", 1)
+        key = "traffic.count" if self.traffic.count is not None else "traffic.density_vpmpl"
+        return most_zombies(self.traffic, self.segment_length_ft, lanes) + 1, key
+
+    def frames_per_step(self) -> tuple[int, str]:
+        """The most physics frames one step simulates, and what takes them: a decision, or (active
+        perception) a request's ``request_time_s`` when that is longer."""
+        frames = round(self.simulation_frequency / self.policy_frequency)
+        active = getattr(self, "active_perception", None)
+        request = 0 if active is None else round(active.request_time_s * self.simulation_frequency)
+        if request > frames:
+            return request, "request (active_perception.request_time_s)"
+        return frames, "decision"
 
 
 class AccelConfig(PharosConfig):

@@ -52,6 +52,13 @@ MAX_SEGMENTS = 2 * MAX_BLOCKS + 1
 """Most segments of a fixed street: as many as the largest generated one (a straight and a block,
 MAX_BLOCKS times, and the last straight)."""
 
+MAX_RULE_CHECKS_PER_STEP = 5_000_000
+"""Vehicles x physics frames x (1 + the street's limit changes, stop lines and bends) in one step, at
+most (a request's frames count when longer than a decision's). Each frame every vehicle checks the
+limits and bends within its lookahead and the robot the stop lines near it: the worst street this
+allows (44 zombies at 1000 frames per decision behind 110 speed signs 1 ft apart) steps in about
+0.4 s on the 2-core dev machine; 12,000 such signs took 6.8 s a step before it."""
+
 MAX_BLOCK_WEIGHT = 1e6
 """Largest relative weight of a block type: a 1e6 : 1 ratio already makes a type all but never drawn,
 and four weights sum without overflow (two of 1e308 made the sum infinite)."""
@@ -514,6 +521,7 @@ class StreetConfig(PharosConfig):
                     f"'segment_length_ft' ({self.segment_length_ft:g})",
                     key="road.generate.blocks",
                 )
+        self._check_rule_work(fixed, spec)
         check_percept_names(self.percept_names(), self.ALLOWED_PERCEPTS)
         if self.percepts is not None:
             features = self.features()
@@ -525,6 +533,25 @@ class StreetConfig(PharosConfig):
                         key="percepts",
                     )
         return self
+
+    def _check_rule_work(self, fixed: list[_Segment] | None, spec: GenerateConfig | None) -> None:
+        """The street's rules cost each vehicle a check per limit change, stop line and bend ahead every
+        frame: bound their product (MAX_RULE_CHECKS_PER_STEP), as the pair bound bounds vehicle pairs."""
+        if fixed is not None:
+            ruled = [s for s in fixed if s.kind != "straight" or getattr(s, "speed_limit_ftps", None) is not None]
+            features, key = len(ruled), "road.segments"
+        else:
+            features, key = spec.blocks[1], "road.generate.blocks"
+        vehicles, _ = self.most_vehicles()
+        frames, per = self.frames_per_step()
+        checks = vehicles * frames * (1 + features)
+        if checks > MAX_RULE_CHECKS_PER_STEP:
+            raise ConfigError(
+                f"{'has' if fixed is not None else 'gives up to'} {features} limit changes, stop lines and bends: with "
+                f"{vehicles} vehicles at {frames} physics frames per {per} that makes {checks:,} rule checks per "
+                f"step, more than {MAX_RULE_CHECKS_PER_STEP:,} (about 2 s); use fewer segments, vehicles or frames",
+                key=key,
+            )
 
     def _below_top_speed(self, limit: float | None, key: str) -> None:
         """A limit the robot cannot exceed would make the ``speed_limit`` percept read the clipped top speed."""
