@@ -549,7 +549,8 @@ class StreetConfig(PharosConfig):
             raise ConfigError(
                 f"{'has' if fixed is not None else 'gives up to'} {features} limit changes, stop lines and bends: with "
                 f"{vehicles} vehicles at {frames} physics frames per {per} that makes {checks:,} rule checks per "
-                f"step, more than {MAX_RULE_CHECKS_PER_STEP:,} (about 2 s); use fewer segments, vehicles or frames",
+                f"step, more than {MAX_RULE_CHECKS_PER_STEP:,} (MAX_RULE_CHECKS_PER_STEP); "
+                "use fewer segments, vehicles or frames",
                 key=key,
             )
 

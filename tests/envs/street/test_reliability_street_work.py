@@ -46,7 +46,7 @@ def test_a_street_over_the_rule_check_bound_is_refused_naming_the_key(env_id):
     gym.make(env_id, config=crowded_street(110)).close()  # at the bound: accepted
     assert error_of(env_id, crowded_street(112)) == (
         "road.segments has 112 limit changes, stop lines and bends: with 45 vehicles at 1000 physics frames "
-        "per decision that makes 5,085,000 rule checks per step, more than 5,000,000 (about 2 s); use fewer "
+        "per decision that makes 5,085,000 rule checks per step, more than 5,000,000 (MAX_RULE_CHECKS_PER_STEP); use fewer "
         "segments, vehicles or frames"
     )
 
@@ -62,7 +62,7 @@ def test_a_generated_street_is_bounded_by_its_most_blocks():
     }
     assert error_of("pharos-street-v0", config) == (
         "road.generate.blocks gives up to 200 limit changes, stop lines and bends: with 45 vehicles at 1000 physics "
-        "frames per decision that makes 9,045,000 rule checks per step, more than 5,000,000 (about 2 s); use "
+        "frames per decision that makes 9,045,000 rule checks per step, more than 5,000,000 (MAX_RULE_CHECKS_PER_STEP); use "
         "fewer segments, vehicles or frames"
     )
 
@@ -86,7 +86,7 @@ def test_a_request_s_simulated_time_counts_in_both_bounds():
     assert error_of("pharos-street-active-v0", config) == (
         "road.segments has 500 limit changes, stop lines and bends: with 11 vehicles at 1000 physics frames per "
         "request (active_perception.request_time_s) that makes 5,511,000 rule checks per step, more than "
-        "5,000,000 (about 2 s); use fewer segments, vehicles or frames"
+        "5,000,000 (MAX_RULE_CHECKS_PER_STEP); use fewer segments, vehicles or frames"
     )
 
 
