@@ -86,10 +86,6 @@ class ActivePerception:
         percept a sensor or the proprioception can return."""
         raise NotImplementedError
 
-    def passive_discretizer(self) -> dict:
-        """The passive task's default bins for these percept names (the active default adds "none")."""
-        raise NotImplementedError
-
     def define_spaces(self) -> None:
         super().define_spaces()
         sensed: list[str] = []
@@ -114,18 +110,12 @@ class ActivePerception:
         return self._names
 
     @property
-    def default_discretizer(self) -> dict:
-        """The passive task's bins (``passive_discretizer``) with a first bin for "none" on every sensor
-        percept; ``closing_speed`` and ``requests_made`` are left out (as the passive defaults leave out
-        ``closing_speed``), so the active table's readings are the passive table's."""
-        bins = {}
-        for name, spec in self.passive_discretizer().items():
-            if name == "closing_speed":
-                continue
-            if name in self._sensed:
-                spec = [NONE_READING, *spec] if isinstance(spec, list) else spec
-            bins[name] = spec
-        return bins
+    def sensed_percepts(self) -> tuple[str, ...]:
+        """The percepts a sensor returns (they read ``none_reading`` until it is asked), in observation order."""
+        return tuple(n for n in self._names if n in self._sensed)
+
+    none_reading = NONE_READING
+    """What a sensed percept reads before its sensor is asked (an agent's bins give it a bin of its own)."""
 
     def sensor_readers(self) -> dict[str, Callable[[], dict[str, float]]]:
         """Sensor name -> a function returning its percepts now, for the sensors this road has."""
@@ -329,9 +319,6 @@ class PharosMultilaneActiveEnv(ActivePerception, PharosMultilaneV1Env):
         bounds = dict(zip(MULTILANE_PERCEPTS, zip(percepts.low, percepts.high)))
         bounds.update(STREET_PERCEPT_BOUNDS)
         return percepts, bounds
-
-    def passive_discretizer(self) -> dict:
-        return PharosMultilaneV1Env.default_discretizer.fget(self)  # the passive bins for these percept names
 
     def sensor_readers(self) -> dict[str, Callable[[], dict[str, float]]]:
         return {name: self._percept_sensor(name) for name in ROAD_SENSORS}

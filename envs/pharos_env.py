@@ -21,7 +21,7 @@ from envs.commands import ACCELERATIONS_FTPS2, decode_command, encode_command
 from envs.config_validation import merged, validated
 from envs.env_config import PharosConfig
 from envs.laps import lap_completed
-from envs.percepts import PerceptObservation, default_discretizer
+from envs.percepts import PerceptObservation
 from envs.rewards import REWARD_TERMS, delayed_reward_terms, weighted_delayed_reward
 from envs.robot_vehicle import RobotVehicle
 from envs.segment_road import SegmentRoad
@@ -117,17 +117,24 @@ class PharosEnv(AbstractEnv):
         """Names of the observation's components, in order; [0] "speed" (ft/s), [1] "gap_ahead" (ft)."""
         return self.observation_type.names
 
+    # Task facts an agent picks its default bins from (``icarus.default_bins``; the bins are the agent's).
+    road_kind = "highway"
+    """``"highway"`` (the accel and multi-lane ids) or ``"street"`` (the street ids)."""
+
     @property
-    def default_discretizer(self) -> dict:
-        """Icarus' bins for these percepts when its config names none (``envs.percepts.default_discretizer``:
-        the shipped configs' bins, the gaps' cut at this env's sensor range)."""
-        return default_discretizer(
-            self.percept_names,
-            sensor_range_ft=float(self.settings.sensor_range_ft),
-            lanes_count=self.lanes_count,
-            multilane=self.LATERAL,
-            fine=bool(self.settings.fine_gap_bins),
-        )
+    def sensor_range_ft(self) -> float:
+        """How far the gap percepts see: a gap beyond it, or no car, reads this."""
+        return float(self.settings.sensor_range_ft)
+
+    @property
+    def lane_changes(self) -> bool:
+        """Whether the robot's commands change lanes (the multi-lane ids)."""
+        return bool(self.LATERAL)
+
+    @property
+    def fine_gap_bins(self) -> bool:
+        """The ``fine_gap_bins`` config key: the agent is asked for fine bins below 50 ft of gap."""
+        return bool(self.settings.fine_gap_bins)
 
     # Task facts that measuring code (settling, evaluation, plots) reads instead of parsing config.
     @property

@@ -27,8 +27,9 @@ taken in the environment's percept order, the first one most significant (row-ma
   ``s + i``.
 * ``Discrete(n, start=s)`` observations are table indices directly (``obs - s``).
 * 1-D ``Box`` observations go through a :class:`Discretizer` with the bins given in config, or,
-  when the config gives none, the env's own ``default_discretizer`` mapping (the Pharos/R envs
-  have one: ``envs.percepts.default_discretizer``); percept names come from the env's
+  when the config gives none, the env's own ``default_discretizer`` mapping if it has one, else
+  Icarus' default bins for the Pharos/R envs, picked from their task facts (``icarus.default_bins``);
+  percept names come from the env's
   ``percept_names`` when present, else the dimensions are named ``"0"``, ``"1"``, ...
 """
 
@@ -43,6 +44,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from icarus.default_bins import TASK_FACTS, pharos_default_bins
 from icarus_common.sb3_surface import env_attribute
 
 BinSpec = Sequence[float] | Mapping[str, float | int]
@@ -152,9 +154,13 @@ def percept_names_of(env) -> tuple[str, ...] | None:
 
 
 def default_discretizer_of(env) -> dict[str, BinSpec] | None:
-    """The env's ``default_discretizer`` (through wrappers and VecEnvs), or None if it has none."""
+    """Icarus' bins for ``env`` when its config gives none (through wrappers and VecEnvs): the env's own
+    ``default_discretizer`` mapping if it offers one, else Icarus' Pharos/R default bins from the env's
+    task facts (``icarus.default_bins.pharos_default_bins``), else None."""
     bins = env_attribute(env, "default_discretizer")
-    return dict(bins) if isinstance(bins, Mapping) and bins else None
+    if not (isinstance(bins, Mapping) and bins):
+        bins = pharos_default_bins({name: env_attribute(env, name) for name in TASK_FACTS})
+    return dict(bins) if bins else None
 
 
 class EnvironmentInterface:
@@ -215,7 +221,7 @@ class EnvironmentInterface:
     @classmethod
     def from_env(cls, env, discretizer: Mapping[str, BinSpec] | None = None) -> EnvironmentInterface:
         """The interface for ``env``'s spaces; without ``discretizer``, a ``Box`` env's own
-        ``default_discretizer`` (the Pharos/R envs have one: ``envs.percepts.default_discretizer``)."""
+        default bins (:func:`default_discretizer_of`: Icarus' own for the Pharos/R envs, ``icarus.default_bins``)."""
         if not discretizer and isinstance(env.observation_space, spaces.Box):
             discretizer = default_discretizer_of(env)
         return cls(

@@ -9,7 +9,7 @@ from envs.commands import ACCELERATIONS_FTPS2
 from envs.percepts import MULTILANE_PERCEPTS, SINGLE_LANE_PERCEPTS, PerceptObservation
 from envs.sensors import STREET_PROPRIOCEPTION, STREET_ROAD_SENSORS, STREET_SENSOR_PERCEPTS
 from envs.street.config import STREET_PERCEPTS, StreetActiveConfig
-from envs.street.task import PharosStreetEnv, StreetPercepts, street_discretizer
+from envs.street.task import PharosStreetEnv, StreetPercepts
 
 
 class PharosStreetActiveEnv(ActivePerception, PharosStreetEnv):
@@ -104,11 +104,6 @@ class PharosStreetActiveEnv(ActivePerception, PharosStreetEnv):
         bounds = dict(zip(MULTILANE_PERCEPTS, zip(lanes.low, lanes.high)))  # the lane-side gaps' (unread here)
         bounds.update(zip(names, zip(percepts.low, percepts.high)))
         return percepts, bounds
-
-    def passive_discretizer(self) -> dict:
-        """``street_discretizer``'s bins (pharos-street-v0's default) for these percept names."""
-        bins = street_discretizer(STREET_PERCEPTS + SINGLE_LANE_PERCEPTS, float(self.settings.sensor_range_ft))
-        return {name: bins[name] for name in self.percept_names if name in bins}
 
     def sensor_readers(self) -> dict[str, Callable[[], dict[str, float]]]:
         return {name: self._percept_sensor(name) for name in STREET_ROAD_SENSORS}

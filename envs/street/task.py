@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from envs.percepts import CLOSING_SPEED_FINE_BINS, PERCEPT_DESCRIPTIONS, PerceptObservation
+from envs.percepts import PERCEPT_DESCRIPTIONS, PerceptObservation
 from envs.pharos_env import PharosEnv
 from envs.street.config import StreetConfig
 from envs.street.generate import generate_segments
@@ -14,49 +14,6 @@ from envs.units import FT_PER_M
 
 STREET_TERMS = ("violation", "bend_speed")
 """``info["rewards"]`` terms beyond the highway tasks': violations this step, seconds in a bend too fast."""
-
-
-STREET_SPEED_BINS = [-0.1, 1.25, 6.25, 13.75, 21.25, 28.75, 33.75, 38.75, 41.25, 43.75, 48.75, 60, 121]
-"""Speeds from rest are multiples of 2.5 ft/s: 0 (stopped: below stop_speed_ftps) in its own bin, then coarse
-below 30 ft/s, one bin each for 40 and 42.5 (the best below the 44 ft/s limit), 45-47.5 just above it."""
-
-
-def street_discretizer(percepts, sensor_range_ft: float = 500.0, *, fine: bool = False) -> dict[str, list[float]]:
-    """Icarus' default bins on the street tasks (chosen here; the stop-line edges at 30 ft, the stop
-    zone, and 150 ft, where the stop-line module of subsumption/street_layers.py applies).
-
-    ``fine`` (``fine_gap_bins``, on in ``pharos-street-v1``): ``gap_ahead`` and ``closing_speed`` take their
-    ``*_fine`` rows, 5-10 ft bins below 50 ft of gap and 2.5-10 ft/s bins of closing, where a rear-end
-    is decided. The v1 percepts' rows are used only by v1 (``stopping_margin_ft``: 5 ft bins either side of
-    0, where stop or go is decided; ``light_time_left_s``: 0 "not yellow" alone, then 1 s bins).
-    """
-    r = float(sensor_range_ft)
-
-    def distance(*edges: float) -> list[float]:  # edges below the range, then "nothing in range" alone
-        return [*(e for e in edges if e < r - 0.1), r - 0.1, r + 1]
-
-    table = {
-        "speed": STREET_SPEED_BINS,
-        "gap_ahead": distance(0, 25, 50, 100, 200),
-        "gap_ahead_fine": distance(0, 5, 10, 15, 20, 25, 35, 50, 100, 200),
-        "closing_speed": [-100, -10, -2.5, 2.5, 10, 100],
-        "closing_speed_fine": CLOSING_SPEED_FINE_BINS,
-        "distance_to_stop_line": distance(0, 10, 20, 30, 50, 80, 120, 150),
-        "stop_line_kind": [-0.5, 0.5, 1.5, 2.5],
-        "light_state": [-0.5, 0.5, 1.5, 2.5, 3.5],
-        "light_time": [0, 1.5, 3, 601],
-        "distance_to_bend": distance(0, 0.5, 25, 50, 100, 200),
-        "bend_advisory_speed": [0, 25, 30, 35, 40, 45, 121],
-        "speed_limit": [0, 32.5, 37.5, 42.5, 132],
-        "stopping_margin_ft": [-400, -20, -10, -5, 0, 5, 10, 20, 40, 80, 150, *distance()],
-        "light_time_left_s": [-0.5, 0.01, 1, 2, 3, 61],
-        "distance_to_speed_sign": distance(0, 50, 100, 200, 350),
-        "next_speed_limit": [0, 32.5, 37.5, 42.5, 132],
-        "cross_gap_enough": [-0.5, 0.5, 1.5, 2.5],
-    }
-    rows = {name: f"{name}_fine" if fine and f"{name}_fine" in table else name for name in percepts}
-    return {name: [float(e) for e in table[row]] for name, row in rows.items()}
-
 
 class StreetPercepts(PerceptObservation):
     """The Pharos percepts plus the street's (envs.street.config.STREET_PERCEPTS), in ft, ft/s and s.
@@ -234,13 +191,8 @@ class PharosStreetEnv(PharosEnv):
 
     _violations_before = 0
 
-    @property
-    def default_discretizer(self) -> dict:
-        """Icarus' bins for these percepts when its config names none (``street_discretizer``; the fine rows
-        with ``fine_gap_bins``)."""
-        return street_discretizer(
-            self.percept_names, float(self.settings.sensor_range_ft), fine=bool(self.settings.fine_gap_bins)
-        )
+    road_kind = "street"
+    """A street: Icarus' default bins are its street table (``icarus.default_bins``)."""
 
     @property
     def speed_limit_ftps(self) -> float:
