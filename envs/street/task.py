@@ -15,6 +15,7 @@ from envs.units import FT_PER_M
 STREET_TERMS = ("violation", "bend_speed")
 """``info["rewards"]`` terms beyond the highway tasks': violations this step, seconds in a bend too fast."""
 
+
 class StreetPercepts(PerceptObservation):
     """The Pharos percepts plus the street's (envs.street.config.STREET_PERCEPTS), in ft, ft/s and s.
 

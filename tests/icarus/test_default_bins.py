@@ -11,7 +11,7 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-import envs  # noqa: F401
+import envs
 from icarus.default_bins import TASK_FACTS, pharos_default_bins
 from icarus.interface import default_discretizer_of
 
