@@ -51,7 +51,15 @@ EXPORTED_ATTRIBUTES = (
     "max_lap_time_s",
     "decision_interval_s",
     "accelerations_ftps2",
-    "default_discretizer",  # so Icarus trains on a remote Pharos/R env with no discretizer in its config
+    # the task facts Icarus picks its default bins from (icarus.default_bins.TASK_FACTS), so Icarus
+    # trains on a remote Pharos/R env with no discretizer in its config
+    "road_kind",
+    "sensor_range_ft",
+    "lanes_count",
+    "lane_changes",
+    "fine_gap_bins",
+    "sensed_percepts",
+    "none_reading",
 )
 
 HEADER = struct.Struct(">I")

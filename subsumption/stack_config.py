@@ -43,26 +43,23 @@ from pydantic_core import PydanticCustomError
 from envs.commands import ACCELERATIONS_FTPS2
 from envs.env_config import PharosConfig
 from icarus.config import BinSpecField, IcarusConfig
+from icarus.default_bins import highway_default_bins
 from icarus_common.errors import ConfigError, Real, StrictModel, config_error, short_repr
 from subsumption.arbiter import ARBITRATIONS
 from subsumption.layers import MODULE_TYPES, LayerConfig
 from subsumption.percept_view import KNOWN_PERCEPTS
 
 #: Bins shared by the default stack's modules and by the monolithic Icarus of
-#: configs/icarus_multilane.yaml. speed and gap_ahead: docs/environment.md's advice (65 ft/s in its
-#: own bin; 500 = nothing in range in its own bin). The gap_ahead edge at 200 ft is the lane-change
-#: module's applicability threshold, so applicable and inapplicable situations never share a state.
-#: Adjacent-lane gaps: 0 (no such lane, or a car alongside) in its own bin; ahead near/mid/clear at
-#: 50 and 200 ft; behind close/clear at 30 ft (chosen here: a car length and a half).
-DEFAULT_DISCRETIZER: dict[str, list[float]] = {
-    "speed": [0, 10, 20, 30, 40, 50, 58.75, 63.75, 66, 71.25, 80, 100, 121],
-    "gap_ahead": [0, 25, 50, 100, 200, 350, 499.9, 501],
-    "lane_index": [-0.5, 0.5, 1.5, 2.5],
-    "gap_ahead_left": [0, 0.5, 50, 200, 501],
-    "gap_behind_left": [0, 0.5, 30, 501],
-    "gap_ahead_right": [0, 0.5, 50, 200, 501],
-    "gap_behind_right": [0, 0.5, 30, 501],
-}
+#: configs/icarus_multilane.yaml: Icarus' default bins on the three-lane highway with lane changes
+#: (``icarus.default_bins.highway_default_bins``, 500 ft sensor range) for the modules' percepts. The
+#: gap_ahead edge at 200 ft is the lane-change module's applicability threshold, so applicable and
+#: inapplicable situations never share a state.
+DEFAULT_DISCRETIZER: dict[str, list[float]] = highway_default_bins(
+    ("speed", "gap_ahead", "lane_index", "gap_ahead_left", "gap_behind_left", "gap_ahead_right", "gap_behind_right"),
+    sensor_range_ft=500.0,
+    lanes_count=3,
+    lane_changes=True,
+)
 
 #: The learners' keywords in the default stack: configs/accel.yaml's (alpha 0.5 for big steps on
 #: a nearly deterministic task); every other one is Icarus' default (icarus/config.py).

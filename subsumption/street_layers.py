@@ -24,14 +24,15 @@ import copy
 from typing import Any
 
 from envs.street.config import StreetConfig
-from envs.street.task import street_discretizer
+from icarus.default_bins import street_default_bins
 
 _ENV = StreetConfig()
 
 STOP_LINE_RANGE_FT = 150.0
 """The stop-line module applies within 150 ft of a stop line: the stopping distance from the 44 ft/s
-limit at 10 ft/s^2 (97 ft) plus a second's travel (44 ft), rounded up; also a bin edge of
-``street_discretizer``'s distance_to_stop_line, so applicable and other states never share a bin."""
+limit at 10 ft/s^2 (97 ft) plus a second's travel (44 ft), rounded up; also a bin edge of Icarus'
+distance_to_stop_line (``icarus.default_bins.street_default_bins``), so applicable and other states never
+share a bin."""
 
 BEND_RANGE_FT = 100.0
 """The bend module applies from 100 ft before a bend: slowing from 44 to 23 ft/s (the preset's
@@ -107,6 +108,6 @@ def street_stack(percept_names, sensor_range_ft: float = 500.0) -> dict[str, Any
     return {
         "algorithm": "subsumption",
         "defaults": {"longitudinal": 0.0},
-        "discretizer": street_discretizer(percept_names, sensor_range_ft),
+        "discretizer": street_default_bins(percept_names, sensor_range_ft),
         "layers": street_layers(percept_names),
     }

@@ -13,6 +13,8 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from test_remote_support import TOY_ID, ServerProcess
 
+from icarus.default_bins import TASK_FACTS
+from icarus.interface import default_discretizer_of
 from pharos_remote import (
     RemoteConnectionError,
     RemoteEnv,
@@ -20,6 +22,12 @@ from pharos_remote import (
     RemoteEnvException,
     ResetNeededError,
 )
+
+ACCEL_V0_BINS = {
+    "speed": {"low": -1.25, "high": 121.25, "bins": 49},
+    "gap_ahead": [0, 25, 50, 100, 200, 350, 499.9, 501],
+}
+"""pharos-accel-v0's default bins in Icarus (configs/accel.yaml's)."""
 
 REMOTE_TEST_ID = "icarus-test-remote-v0"
 if REMOTE_TEST_ID not in gym.registry:
@@ -284,8 +292,8 @@ def test_pharos_accel_same_trajectory_and_info(pharos_accel):
     remote = RemoteEnv(pharos_accel.address, env_id="pharos-accel-v0")
     try:
         assert remote.unwrapped.percept_names == local.unwrapped.percept_names
-        # the default bins cross too, so Icarus needs no discretizer in its config on a remote env
-        assert remote.unwrapped.default_discretizer == local.unwrapped.default_discretizer
+        # the task facts cross too, so Icarus needs no discretizer in its config on a remote env
+        assert default_discretizer_of(remote) == default_discretizer_of(local) == ACCEL_V0_BINS
         assert_same_trajectory(trajectory(local, 11, 150), trajectory(remote, 11, 150))
     finally:
         remote.close()
@@ -377,3 +385,10 @@ def test_a_remote_step_after_a_pharos_lap_ended_needs_a_reset(pharos_accel):
         assert remote.step(6)[3] is True
     finally:
         remote.close()
+
+
+def test_the_welcome_exports_every_task_fact_icarus_reads():
+    from pharos_remote.protocol import EXPORTED_ATTRIBUTES
+
+    assert set(TASK_FACTS) <= set(EXPORTED_ATTRIBUTES)
+    assert "default_discretizer" not in EXPORTED_ATTRIBUTES  # the bins are the agent's, not the env's
