@@ -7,6 +7,7 @@ import gymnasium as gym
 import pytest
 
 import envs  # noqa: F401
+from icarus.interface import default_discretizer_of
 
 PERCEPTS = ["speed", "gap_ahead", "closing_speed", "lane_index", "gap_ahead_left", "gap_ahead_right"]
 CLOSING = ["closing_speed_left", "closing_speed_right"]
@@ -39,10 +40,10 @@ def test_fine_gap_bins_are_off_by_default_and_fine_below_50_ft(env_id):
     coarse = gym.make(env_id, config=config)
     coarse.reset(seed=0)
     assert coarse.unwrapped.settings.fine_gap_bins is False
-    assert coarse.unwrapped.default_discretizer["gap_ahead"] == [0, 25, 50, 100, 200, 350, 499.9, 501]
+    assert default_discretizer_of(coarse)["gap_ahead"] == [0, 25, 50, 100, 200, 350, 499.9, 501]
     fine = gym.make(env_id, config={**config, "fine_gap_bins": True})
     fine.reset(seed=0)
-    bins = fine.unwrapped.default_discretizer
+    bins = default_discretizer_of(fine)
     assert bins["gap_ahead"] == [0, 5, 10, 15, 20, 25, 35, 50, 100, 200, 350, 499.9, 501]
     assert bins["closing_speed"] == [-100, -10, -2.5, 2.5, 5, 10, 20, 100]
 
@@ -50,5 +51,5 @@ def test_fine_gap_bins_are_off_by_default_and_fine_below_50_ft(env_id):
 def test_fine_side_gap_bins_split_1_ft_from_49_ft():
     env = gym.make("pharos-multilane-v1", config={"percepts": PERCEPTS, "fine_gap_bins": True})
     env.reset(seed=0)
-    bins = env.unwrapped.default_discretizer
+    bins = default_discretizer_of(env)
     assert bins["gap_ahead_left"] == [0, 0.5, 10, 25, 50, 200, 501]

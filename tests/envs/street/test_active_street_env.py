@@ -17,6 +17,7 @@ from envs.active_perception import TOO_MANY_REQUESTS
 from envs.sensors import NONE_READING
 from envs.units import FT_PER_M
 from icarus.active_agent import ActiveIcarus
+from icarus.interface import default_discretizer_of
 from lab.cli import main
 from lab.experiments.active_perception.report import STREET_SITUATIONS, looking
 from lab.experiments.comparison import load_compare_config
@@ -203,7 +204,7 @@ def test_lane_side_sensors_read_none_on_the_one_lane_street():
 
 
 def test_default_bins_are_the_passive_street_bins_with_a_none_bin_first():
-    bins = make(**INTERSECTIONS).unwrapped.default_discretizer
+    bins = default_discretizer_of(make(**INTERSECTIONS))
     assert list(bins) == ["speed", "gap_ahead", "distance_to_stop_line", "stop_line_kind", "light_state", "light_time"]
     assert bins["gap_ahead"] == [NONE_READING, 0.0, 25.0, 50.0, 100.0, 200.0, 499.9, 501.0]
     assert bins["light_state"] == [NONE_READING, -0.5, 0.5, 1.5, 2.5, 3.5]

@@ -12,6 +12,7 @@ import envs  # noqa: F401
 from envs.street.config_v1 import STREET_V1_PRESETS, StreetV1Config, ite_all_red_s, saturation_flow_vph
 from envs.street.cross_traffic import CROSS_REACH_M, CrossVehicle, cross_light
 from envs.street.road import StopLine
+from icarus.interface import default_discretizer_of
 
 HALF_CAR_FT = 2.5 / 0.3048
 RED_FROM_THE_START = {"type": "signal", "green_s": 1, "yellow_s": 1, "red_s": 100, "offset_s": 2}
@@ -206,14 +207,14 @@ def test_cross_gap_percept_at_a_stop_sign():
 def test_v1_default_bins_are_fine_near_the_gap_and_the_margin():
     env = gym.make("pharos-street-v1", config={"road": {"preset": "mixed"}})
     env.reset(seed=0)
-    bins = env.unwrapped.default_discretizer
+    bins = default_discretizer_of(env)
     assert bins["gap_ahead"] == [0, 5, 10, 15, 20, 25, 35, 50, 100, 200, 499.9, 501]
     assert bins["closing_speed"] == [-100, -10, -2.5, 2.5, 5, 10, 20, 100]
     assert bins["stopping_margin_ft"] == [-400, -20, -10, -5, 0, 5, 10, 20, 40, 80, 150, 499.9, 501]
     assert set(bins) == set(env.unwrapped.percept_names)
     coarse = gym.make("pharos-street-v1", config={"road": {"preset": "mixed"}, "fine_gap_bins": False})
     coarse.reset(seed=0)
-    assert coarse.unwrapped.default_discretizer["gap_ahead"] == [0, 25, 50, 100, 200, 499.9, 501]
+    assert default_discretizer_of(coarse)["gap_ahead"] == [0, 25, 50, 100, 200, 499.9, 501]
 
 
 @pytest.mark.parametrize("preset", list(STREET_V1_PRESETS))

@@ -135,20 +135,21 @@ def test_the_project_envs_default_discretizer_is_the_shipped_configs_bins(env_id
     import gymnasium as gym
 
     import envs  # noqa: F401
+    from icarus.interface import default_discretizer_of
     from lab.run.experiment import load_experiment_config
     from lab.run.shipped import shipped_config
 
     env = gym.make(env_id)
     names = env.unwrapped.percept_names
     config = load_experiment_config(shipped_config(shipped), check_env=False)
-    assert _edges(env.unwrapped.default_discretizer, names) == _edges(config.agent["discretizer"], names)
+    assert _edges(default_discretizer_of(env), names) == _edges(config.agent["discretizer"], names)
     env.close()
 
 
 def test_default_gap_bins_follow_the_sensor_range():
-    from envs.percepts import default_discretizer
+    from icarus.default_bins import highway_default_bins
 
-    bins = default_discretizer(["speed", "gap_ahead"], sensor_range_ft=150.0)
+    bins = highway_default_bins(["speed", "gap_ahead"], sensor_range_ft=150.0)
     assert bins["gap_ahead"] == [0, 25, 50, 100, 149.9, 151.0]
 
 
