@@ -86,8 +86,9 @@ class Icarus(SB3Surface):
         ``env``, is the env id (``Icarus("pharos-accel-v0")``)
     :param env: a gymnasium env or SB3 ``VecEnv`` with a ``Discrete`` action space and ``Discrete``
         or 1-D ``Box`` observations (the latter need ``discretizer`` unless the env has a
-        ``default_discretizer``, as the Pharos/R envs do), or a registered gymnasium id, made with
-        ``gym.make`` as SB3 does (``import envs`` registers the Pharos/R ids)
+        ``default_discretizer`` or is a Pharos/R env: Icarus has default bins for those,
+        ``icarus.default_bins``), or a registered gymnasium id, made with ``gym.make`` as SB3 does
+        (``import envs`` registers the Pharos/R ids)
     :param alpha: learning rate of every Q update, in (0, 1]
     :param gamma: discount factor, in [0, 1]
     :param epsilon: probability of a uniformly random action (the paper's 10%)
@@ -102,7 +103,7 @@ class Icarus(SB3Surface):
     :param learning_rate_schedule: ``"constant"`` (alpha, the paper's) or ``"one_over_n"``
         (max(alpha, 1/n), n the pair's real tries)
     :param discretizer: percept name -> bin edges or ``{low, high, bins}``, for ``Box`` observations;
-        None: the env's ``default_discretizer`` (``envs.percepts.default_discretizer`` for Pharos/R)
+        None: the env's ``default_discretizer``, or Icarus' default bins for a Pharos/R env (``icarus.default_bins``)
     :param seed: seed of the agent's generators and of the env's first reset; None: fresh entropy
     :param verbose: SB3's verbosity (0 silent, 1 the logger's table on stdout)
     :param tensorboard_log: folder for TensorBoard event files (SB3's; needs the tensorboard package)
@@ -203,7 +204,7 @@ class Icarus(SB3Surface):
     ) -> Icarus:
         """An agent with no env, driven from outside through :meth:`act` and :meth:`observe` (a
         subsumption module); ``set_env`` gives it one to ``learn`` on. ``default_discretizer`` (an
-        env's, ``envs.percepts.default_discretizer``) serves when ``discretizer`` is not given."""
+        env's, ``icarus.interface.default_discretizer_of``) serves when ``discretizer`` is not given."""
         settings = check_arguments(cls.config_model, hyperparameters)
         interface = EnvironmentInterface(
             observation_space,
