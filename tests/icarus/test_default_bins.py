@@ -1,7 +1,8 @@
-"""Icarus' default bins on every Pharos/R id, against the bins each id gave (as its env's
-``default_discretizer``) before the bins moved from ``envs`` to the agent (``icarus.default_bins``): recorded known answers for the
-default config and a few others (lanes_count 2/4, a 300 ft sensor range, the street presets, v1 with and
-without ``fine_gap_bins``, the opt-in closing-speed percepts)."""
+"""Icarus' default bins on every Pharos/R id (``icarus.default_bins``), against the bins each id gave as
+its env's ``default_discretizer`` before the bins moved from ``envs`` to the agent: known answers recorded
+then (default_bins_known_answers.json) for the default config and a few others (lanes_count 2/4, a 300 ft
+sensor range, the street presets, v1 with and without ``fine_gap_bins``, the opt-in closing-speed
+percepts, the active ids with ``fine_gap_bins``)."""
 
 from __future__ import annotations
 
