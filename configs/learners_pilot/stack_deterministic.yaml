@@ -22,7 +22,7 @@ agent:
   defaults: {longitudinal: 0.0}
   arbitration: priority
   learning: winner
-  discretizer:                      # envs.street.task.street_discretizer, plus closing_speed's bins
+  discretizer:                      # icarus.default_bins.street_default_bins, plus closing_speed's bins
     speed: [-0.1, 1.25, 6.25, 13.75, 21.25, 28.75, 33.75, 38.75, 41.25, 43.75, 48.75, 60.0, 121.0]
     gap_ahead: [0.0, 25.0, 50.0, 100.0, 200.0, 499.9, 501.0]
     closing_speed: [-132.0, -10.0, -2.5, 2.5, 10.0, 132.0]

@@ -12,7 +12,7 @@ env:
 agent:
   algorithm: subsumption
   defaults: {longitudinal: 0.0}
-  discretizer:                      # envs.street.task.street_discretizer (= configs/icarus_street.yaml's)
+  discretizer:                      # icarus.default_bins.street_default_bins (= configs/icarus_street.yaml's)
     speed: [-0.1, 1.25, 6.25, 13.75, 21.25, 28.75, 33.75, 38.75, 41.25, 43.75, 48.75, 60.0, 121.0]
     gap_ahead: [0.0, 25.0, 50.0, 100.0, 200.0, 499.9, 501.0]
     distance_to_stop_line: [0.0, 10.0, 20.0, 30.0, 50.0, 80.0, 120.0, 150.0, 499.9, 501.0]
