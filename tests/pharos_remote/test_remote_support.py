@@ -25,7 +25,10 @@ import numpy as np
 from gymnasium import spaces
 
 TESTS = Path(__file__).resolve().parent
-ROOT = TESTS.parent
+ROOT = TESTS.parents[1]
+# The checkout's root, put on the server's PYTHONPATH: were it tests/, its icarus/ test folder would be
+# imported as a namespace package in place of the project's icarus (an editable install loses to it).
+assert (ROOT / "pyproject.toml").is_file(), ROOT
 TOY_ID = "test_remote_support:Toy-v0"
 STARTUP_TIMEOUT = 30.0
 
