@@ -110,7 +110,8 @@ def test_committed_comparisons_read_back_and_give_their_tables_and_ratios(folder
     """results/ commits sweep.json, summary.json and comparison.csv, not the run folders: their
     run_dir strings ("results/<folder>/runs/..." or absolute) are read as run folders of the sweep folder
     itself, the table regenerates from summary.json, and the config's explicit ratio pairs give the
-    committed ratios from comparison.csv."""
+    committed ratios from comparison.csv (summaries written before the ``ratios:`` key name them
+    ``dqn_to_icarus_steps_ratio``)."""
     source = ROOT / "results" / folder
     results = read_results(source)
     assert all(Path(r.run_dir).parent.parent.parent == source for r in results)
@@ -124,7 +125,8 @@ def test_committed_comparisons_read_back_and_give_their_tables_and_ratios(folder
         m: [float(r["steps_to_good"]) if r["steps_to_good"] else None for r in rows if r["method"] == m]
         for m in config.methods
     }
-    assert steps_ratios(steps, config.ratios, summary["budget_timesteps"]) == summary["dqn_to_icarus_steps_ratio"]
+    committed = summary.get("steps_to_good_ratios", summary.get("dqn_to_icarus_steps_ratio"))  # new key, or the old
+    assert steps_ratios(steps, config.ratios, summary["budget_timesteps"]) == committed
 
 
 def test_a_ratio_pair_names_two_methods_of_the_file(tmp_path, capsys):
