@@ -19,12 +19,12 @@ from gymnasium import spaces
 from envs.commands import ACCELERATIONS_FTPS2, LANE_CHANGES
 from envs.percepts import PERCEPT_DESCRIPTIONS
 from envs.street.config import STREET_PERCEPT_DESCRIPTIONS
-from envs.street.config_v1 import V1_PERCEPT_DESCRIPTIONS
+from envs.street.config_v1 import V1_OPT_IN_PERCEPT_DESCRIPTIONS, V1_PERCEPT_DESCRIPTIONS
 
 #: command channel -> the commands of that channel, in action-index order
 CHANNEL_COMMANDS: dict[str, tuple] = {"longitudinal": ACCELERATIONS_FTPS2, "lateral": LANE_CHANGES}
 CHANNELS: tuple[str, ...] = tuple(CHANNEL_COMMANDS)
-KNOWN_PERCEPTS: tuple[str, ...] = (*PERCEPT_DESCRIPTIONS, *STREET_PERCEPT_DESCRIPTIONS, *V1_PERCEPT_DESCRIPTIONS)
+KNOWN_PERCEPTS: tuple[str, ...] = (*PERCEPT_DESCRIPTIONS, *STREET_PERCEPT_DESCRIPTIONS, *V1_PERCEPT_DESCRIPTIONS, *V1_OPT_IN_PERCEPT_DESCRIPTIONS)
 
 
 def check_percept_name(name: str) -> None:

@@ -163,12 +163,20 @@ V1_PERCEPT_DESCRIPTIONS = {
     "cross_gap_enough": "at a stop sign ahead: 0 none in range, 1 the cross gap is not enough, 2 it is",
 }
 V1_PERCEPTS = tuple(V1_PERCEPT_DESCRIPTIONS)
+V1_OPT_IN_PERCEPT_DESCRIPTIONS = {
+    "stopped_at_sign": "at a stop sign ahead: 0 none in range, 1 the robot has not yet stopped in its zone, "
+    "2 it has (the rule is met; what is left is the cross gap)",
+}
+"""Percepts of ``pharos-street-v1`` that only a ``percepts:`` list turns on (never in the default
+observation, which stays what the committed v1 results were made on)."""
+V1_OPT_IN_PERCEPTS = tuple(V1_OPT_IN_PERCEPT_DESCRIPTIONS)
 V1_PERCEPT_FEATURES = {
     "stopping_margin_ft": ("signal", "stop_sign"),
     "light_time_left_s": ("signal",),
     "distance_to_speed_sign": ("speed_sign",),
     "next_speed_limit": ("speed_sign",),
     "cross_gap_enough": ("stop_sign",),
+    "stopped_at_sign": ("stop_sign",),
 }
 
 HARD_BRAKING_FTPS2 = 20.0
@@ -178,7 +186,9 @@ HARD_BRAKING_FTPS2 = 20.0
 class StreetV1Config(StreetConfig):
     """``pharos-street-v1``: v0's street with cross vehicles, legal holding, the early violation term."""
 
-    ALLOWED_PERCEPTS: ClassVar[tuple[str, ...]] = SINGLE_LANE_PERCEPTS + STREET_PERCEPTS + V1_PERCEPTS
+    ALLOWED_PERCEPTS: ClassVar[tuple[str, ...]] = (
+        SINGLE_LANE_PERCEPTS + STREET_PERCEPTS + V1_PERCEPTS + V1_OPT_IN_PERCEPTS
+    )
     PERCEPT_FEATURES: ClassVar[dict[str, tuple[str, ...]]] = {**STREET_PERCEPT_FEATURES, **V1_PERCEPT_FEATURES}
 
     road: RoadV1Config = Field(RoadV1Config(preset="mixed"), description="the street (the road.* keys)")

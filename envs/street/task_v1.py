@@ -49,7 +49,8 @@ class StreetZombieV1(StreetZombie):
 
 class StreetV1Percepts(StreetPercepts):
     """v0's street percepts plus ``stopping_margin_ft``, ``light_time_left_s``, ``distance_to_speed_sign``,
-    ``next_speed_limit`` and ``cross_gap_enough`` (envs.street.config_v1.V1_PERCEPT_DESCRIPTIONS)."""
+    ``next_speed_limit`` and ``cross_gap_enough`` (envs.street.config_v1.V1_PERCEPT_DESCRIPTIONS), and the
+    opt-in ``stopped_at_sign`` (V1_OPT_IN_PERCEPT_DESCRIPTIONS)."""
 
     def __init__(self, env, names, sensor_range_ft, top_speed_ftps, lanes_count) -> None:
         super().__init__(env, names, sensor_range_ft, top_speed_ftps, lanes_count)
@@ -60,6 +61,7 @@ class StreetV1Percepts(StreetPercepts):
             "distance_to_speed_sign": (0.0, r),
             "next_speed_limit": (0.0, top_speed_ftps),
             "cross_gap_enough": (0.0, 2.0),
+            "stopped_at_sign": (0.0, 2.0),
         }
         for i, name in enumerate(self.names):
             if name in bounds:
@@ -80,6 +82,7 @@ class StreetV1Percepts(StreetPercepts):
         values["stopping_margin_ft"] = margin
         values["light_time_left_s"] = 0.0
         values["cross_gap_enough"] = 0.0
+        values["stopped_at_sign"] = 0.0
         if in_range and line.kind == "signal":
             state, since = line.light(road.time_s)
             if state == "yellow":
@@ -87,6 +90,7 @@ class StreetV1Percepts(StreetPercepts):
         elif in_range:
             enough = road.cross.gap_enough(line, front, speed, robot.LENGTH * FT_PER_M)
             values["cross_gap_enough"] = 2.0 if enough else 1.0
+            values["stopped_at_sign"] = 2.0 if line.index in road.rules.stopped_at else 1.0
         sign = next(((at, limit) for at, limit in street.speed_signs_ft if at > x), None)
         sign_in_range = sign is not None and sign[0] - front <= r
         values["distance_to_speed_sign"] = max(sign[0] - front, 0.0) if sign_in_range else r
@@ -118,7 +122,8 @@ class PharosStreetV1Env(PharosStreetEnv):
     ## Observation Space
     v0's percepts plus (``percepts: null``): ``closing_speed`` always; ``stopping_margin_ft`` with stop
     lines; ``light_time_left_s`` with signals; ``distance_to_speed_sign``, ``next_speed_limit`` with
-    speed signs; ``cross_gap_enough`` (0 none, 1 no, 2 yes) with stop signs.
+    speed signs; ``cross_gap_enough`` (0 none, 1 no, 2 yes) with stop signs. Opt-in (a ``percepts:``
+    list): ``stopped_at_sign`` (0 none, 1 not yet stopped in the zone, 2 stopped) with stop signs.
 
     ## Rewards
     v0's terms, with ``violation`` (crossings, weight ``violation_reward``, 0 on v1) and

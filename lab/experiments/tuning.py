@@ -17,7 +17,8 @@ it was tuned on) and scores each run by greedy laps on the run's ``tuning`` stre
 (:mod:`lab.run.seeding`), not its ``final_evaluation`` stream that comparisons measure on. The
 objective (minimised) is the mean over those laps of the lap time, an unfinished lap counting at
 the env's ``max_lap_time_s``, plus ``collision_penalty_s`` per collision and
-``violation_penalty`` seconds per second above the speed limit; with ``curve_weight`` w > 0 it is
+``violation_penalty`` seconds per second above the speed limit (and, on a street,
+``rule_violation_penalty_s`` per traffic-rule violation); with ``curve_weight`` w > 0 it is
 ``(1 - w)`` times that plus ``w`` times the mean lap time of the run's in-training evaluations
 (held-out laps too, the ``evaluation`` stream), so that a method is also tuned for how soon it
 drives well, the quantity "steps to good driving" of a comparison measures. It is not the episode return: on
@@ -153,6 +154,13 @@ class TuneSection(StrictModel):
     collision_penalty_s: float = Field(60.0, ge=0, description="objective seconds added per collision (chosen here)")
     violation_penalty: float = Field(
         5.0, ge=0, description="objective seconds added per second above the speed limit (chosen here)"
+    )
+    rule_violation_penalty_s: float = Field(
+        0.0,
+        ge=0,
+        le=1e6,
+        description="objective seconds added per traffic-rule violation on a street (0: not scored, as every "
+        "study before the street ones; the street studies use 60, the collision penalty)",
     )
     curve_weight: float = Field(
         0.0,
@@ -378,11 +386,12 @@ def _create_study(spec: TuneSpec, storage: str):
 
 def lap_score(summaries, *, lap_limit: float, tune: TuneSection) -> float:
     """The objective of one run: mean over laps of the lap time (unfinished at ``lap_limit``) plus the
-    collision and speed-limit penalties."""
+    collision, speed-limit and (on a street) traffic-rule penalties."""
     per_lap = [
         (s.lap_time_s if s.lap_time_s is not None else lap_limit)
         + tune.collision_penalty_s * s.collisions
         + tune.violation_penalty * s.time_above_limit_s
+        + tune.rule_violation_penalty_s * (s.violations or 0)
         for s in summaries
     ]
     return float(np.mean(per_lap))

@@ -74,6 +74,15 @@ def test_the_objective_is_the_lap_time_unfinished_at_the_limit_plus_penalties():
     assert lap_score([lap(None, collisions=1), lap(56.0, above=2.0)], lap_limit=300, tune=tune) == (360 + 66) / 2
 
 
+def test_the_street_objective_adds_the_rule_violation_penalty_per_violation():
+    def lap(time, violations):
+        return EpisodeSummary(110, 0.0, True, time, 3500.0, 60.0, 0.0, 0.0, 0, 0, violations)
+
+    assert lap_score([lap(100.0, 2)], lap_limit=300, tune=TuneSection()) == 100.0  # off by default
+    tune = TuneSection(rule_violation_penalty_s=60)
+    assert lap_score([lap(100.0, 2), lap(110.0, 0)], lap_limit=300, tune=tune) == (220 + 110) / 2
+
+
 def test_the_pruning_callback_reports_each_evaluation_and_stops_a_pruned_trial(tmp_path):
     path = tmp_path / "evaluations.npz"
     np.savez(path, lap_times=np.array([[np.nan], [58.0]]))
