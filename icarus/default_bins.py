@@ -137,7 +137,7 @@ def street_default_bins(
         "distance_to_speed_sign": distance(0, 50, 100, 200, 350),
         "next_speed_limit": [0, 32.5, 37.5, 42.5, 132],
         "cross_gap_enough": [-0.5, 0.5, 1.5, 2.5],
-        "stopped_at_sign": [-0.5, 0.5, 1.5, 2.5],
+        "stopped_at_sign": [-0.5, 0.5, 1.5, 2.5, 3.5, 4.5],
     }
     rows = {name: f"{name}_fine" if fine and f"{name}_fine" in table else name for name in percepts}
     return {name: [float(e) for e in table[row]] for name, row in rows.items() if row in table}

@@ -164,8 +164,9 @@ V1_PERCEPT_DESCRIPTIONS = {
 }
 V1_PERCEPTS = tuple(V1_PERCEPT_DESCRIPTIONS)
 V1_OPT_IN_PERCEPT_DESCRIPTIONS = {
-    "stopped_at_sign": "at a stop sign ahead: 0 none in range, 1 the robot has not yet stopped in its zone, "
-    "2 it has (the rule is met; what is left is the cross gap)",
+    "stopped_at_sign": "at a stop sign: 0 none ahead in range, 1 ahead and not yet stopped in its zone, 2 ahead "
+    "and stopped (the rule is met; what is left is the cross gap); in its junction (front past the line, rear not "
+    "yet past the far side): 3 the cross gap is enough to clear it, 4 it is not",
 }
 """Percepts of ``pharos-street-v1`` that only a ``percepts:`` list turns on (never in the default
 observation, which stays what the committed v1 results were made on)."""

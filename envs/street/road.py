@@ -234,6 +234,11 @@ class Street:
         i = bisect_left(self._line_fts, front_ft)
         return self.stop_lines[i] if i < len(self.stop_lines) else None
 
+    def previous_stop_line(self, front_ft: float) -> StopLine | None:
+        """The last stop line behind ``front_ft`` (the one whose junction the robot may be in)."""
+        i = bisect_left(self._line_fts, front_ft) - 1
+        return self.stop_lines[i] if i >= 0 else None
+
     def stop_lines_from(self, x_ft: float) -> Iterator[StopLine]:
         """The stop lines at or ahead of ``x_ft``, in order (a bisection, then one line per step taken)."""
         for i in range(bisect_left(self._line_fts, x_ft), len(self.stop_lines)):

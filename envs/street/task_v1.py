@@ -61,7 +61,7 @@ class StreetV1Percepts(StreetPercepts):
             "distance_to_speed_sign": (0.0, r),
             "next_speed_limit": (0.0, top_speed_ftps),
             "cross_gap_enough": (0.0, 2.0),
-            "stopped_at_sign": (0.0, 2.0),
+            "stopped_at_sign": (0.0, 4.0),
         }
         for i, name in enumerate(self.names):
             if name in bounds:
@@ -82,7 +82,7 @@ class StreetV1Percepts(StreetPercepts):
         values["stopping_margin_ft"] = margin
         values["light_time_left_s"] = 0.0
         values["cross_gap_enough"] = 0.0
-        values["stopped_at_sign"] = 0.0
+        values["stopped_at_sign"] = _stop_sign_junction(road, front, speed, robot.LENGTH * FT_PER_M)
         if in_range and line.kind == "signal":
             state, since = line.light(road.time_s)
             if state == "yellow":
@@ -96,6 +96,17 @@ class StreetV1Percepts(StreetPercepts):
         values["distance_to_speed_sign"] = max(sign[0] - front, 0.0) if sign_in_range else r
         values["next_speed_limit"] = sign[1] if sign_in_range else street.limit_at(x)
         return values
+
+
+def _stop_sign_junction(road, front_ft: float, speed_ftps: float, length_ft: float) -> float:
+    """``stopped_at_sign`` when no stop sign is ahead in range: inside a stop sign's junction 3 if the
+    cross gap lets the robot clear it, 4 if not; else 0."""
+    line = road.street.previous_stop_line(front_ft)
+    if line is None or line.kind != "stop_sign" or front_ft - length_ft >= line.end_ft:
+        return 0.0
+    if road.cross is None or road.cross.gap_enough(line, front_ft, speed_ftps, length_ft):
+        return 3.0
+    return 4.0
 
 
 class PharosStreetV1Env(PharosStreetEnv):
@@ -123,7 +134,8 @@ class PharosStreetV1Env(PharosStreetEnv):
     v0's percepts plus (``percepts: null``): ``closing_speed`` always; ``stopping_margin_ft`` with stop
     lines; ``light_time_left_s`` with signals; ``distance_to_speed_sign``, ``next_speed_limit`` with
     speed signs; ``cross_gap_enough`` (0 none, 1 no, 2 yes) with stop signs. Opt-in (a ``percepts:``
-    list): ``stopped_at_sign`` (0 none, 1 not yet stopped in the zone, 2 stopped) with stop signs.
+    list): ``stopped_at_sign`` (0 none, 1 not yet stopped in the zone, 2 stopped, 3/4 in its junction with
+    / without the cross gap to clear it) with stop signs.
 
     ## Rewards
     v0's terms, with ``violation`` (crossings, weight ``violation_reward``, 0 on v1) and
