@@ -125,6 +125,7 @@ def test_tune_file_errors_are_one_line_and_make_no_folder(tmp_path, capsys, edit
         ("tune_dqn_accel.yaml", 20000),
         ("tune_icarus_multilane_v1.yaml", 10000),
         ("tune_dqn_multilane_v1.yaml", 10000),
+        ("tune_dqn_street_v1.yaml", 30000),
     ],
 )
 def test_shipped_tune_files_and_their_tuned_experiments_are_valid(name, budget):
