@@ -18,11 +18,14 @@ RIGHT_FROM_RIGHTMOST_LANE = "right_from_rightmost_lane"
 LANE_CHANGE_IN_PROGRESS = "lane_change_in_progress"
 REAR_END_UNAVOIDABLE = "rear_end_unavoidable"
 RED_LIGHT_UNAVOIDABLE = "red_light_unavoidable"
+STOP_SIGN_UNAVOIDABLE = "stop_sign_unavoidable"
+CROSS_GAP_UNSAFE = "cross_gap_unsafe"
 FILTER_REASONS = (BRAKE_AT_STANDSTILL, LEFT_FROM_LEFTMOST_LANE, RIGHT_FROM_RIGHTMOST_LANE, LANE_CHANGE_IN_PROGRESS)
 """Every reason string ``info["filtered"]`` may contain without the shield (stable names: agents and
 logs match on them)."""
-SHIELD_REASONS = (REAR_END_UNAVOIDABLE, RED_LIGHT_UNAVOIDABLE)
-"""The reasons the safety shield (``filter.shield: true``) adds."""
+SHIELD_REASONS = (REAR_END_UNAVOIDABLE, RED_LIGHT_UNAVOIDABLE, STOP_SIGN_UNAVOIDABLE, CROSS_GAP_UNSAFE)
+"""The reasons the safety shield (``filter.shield: true``) adds; the last two only with
+``filter.shield_stop_signs: true``."""
 
 
 @dataclass
@@ -78,7 +81,8 @@ def filter_command(
 # The safety shield (``filter.shield``) --------------------------------------------------------------
 # Paper section 2: "if the effect of such command would be catastrophic, then it must be filtered
 # out". The shield refuses an acceleration after which a rear-end collision or a red-light violation
-# can no longer be avoided, whatever the robot commands afterwards; it is off by default.
+# (with ``filter.shield_stop_signs``, also a stop-sign violation or entering a stop sign's junction
+# without a cross gap) can no longer be avoided, whatever the robot commands afterwards; it is off by default.
 
 HARDEST_BRAKING_FTPS2 = 20.0
 """The hardest deceleration in the command set (paper section 3: -20 ft/s^2)."""
@@ -88,7 +92,11 @@ HARDEST_ACCELERATION_FTPS2 = 20.0
 
 @dataclass(frozen=True)
 class ShieldFacts:
-    """What the shield reads about the robot's surroundings (ft, ft/s, s); None: nothing ahead."""
+    """What the shield reads about the robot's surroundings (ft, ft/s, s); None: nothing ahead.
+
+    ``stop_sign_ft``: ft from the front to the next stop line when it is a stop sign (None: it is not,
+    or ``filter.shield_stop_signs`` is off); ``stop_sign_stopped``: the street's rules have recorded
+    the stop there; ``cross_gap_enough``: the cross gap lets the robot go now (True without cross traffic)."""
 
     speed_ftps: float
     top_speed_ftps: float
@@ -99,6 +107,9 @@ class ShieldFacts:
     stop_line_ft: float | None = None
     light_state: str | None = None
     yellow_left_s: float = 0.0
+    stop_sign_ft: float | None = None
+    stop_sign_stopped: bool = False
+    cross_gap_enough: bool = True
 
 
 def closest_gap_ft(facts: ShieldFacts, acceleration_ftps2: float) -> float:
@@ -162,12 +173,40 @@ def _crossing_time(facts: ShieldFacts, acceleration_ftps2: float) -> float:
     return (-v + (v * v + 2.0 * a * d) ** 0.5) / a
 
 
+def stop_sign_margin_ft(facts: ShieldFacts, acceleration_ftps2: float) -> tuple[float, float]:
+    """(ft the front travels in the interval, ft it would stop short of the stop sign's line braking at
+    HARDEST_BRAKING_FTPS2 after it; < 0: past the line)."""
+    travelled, v1 = advance(facts.speed_ftps, acceleration_ftps2, facts.interval_s, facts.top_speed_ftps)
+    return travelled, facts.stop_sign_ft - travelled - v1 * v1 / (2.0 * HARDEST_BRAKING_FTPS2)
+
+
+def stop_sign_unavoidable(facts: ShieldFacts, acceleration_ftps2: float) -> bool:
+    """The stop at the stop sign ahead is not yet recorded and, after this command, the front can no
+    longer stop before the line at the hardest braking (which includes crossing it within the interval)."""
+    if facts.stop_sign_ft is None or facts.stop_sign_stopped:
+        return False
+    return stop_sign_margin_ft(facts, acceleration_ftps2)[1] < 0.0
+
+
+def cross_gap_unsafe(facts: ShieldFacts, acceleration_ftps2: float) -> bool:
+    """After the stop is recorded, the cross gap is not enough and this command moves the front over the
+    line, or leaves no stop before it at the hardest braking. Holding (no travel) is always allowed."""
+    if facts.stop_sign_ft is None or not facts.stop_sign_stopped or facts.cross_gap_enough:
+        return False
+    travelled, margin = stop_sign_margin_ft(facts, acceleration_ftps2)
+    return travelled > 0.0 and margin < 0.0
+
+
 def shield_reason(facts: ShieldFacts, acceleration_ftps2: float) -> str | None:
-    """Why the shield would refuse this acceleration (a FILTER_REASONS string), or None."""
+    """Why the shield would refuse this acceleration (a SHIELD_REASONS string), or None."""
     if facts.leader_gap_ft is not None and closest_gap_ft(facts, acceleration_ftps2) < 0.0:
         return REAR_END_UNAVOIDABLE
     if red_light_unavoidable(facts, acceleration_ftps2):
         return RED_LIGHT_UNAVOIDABLE
+    if stop_sign_unavoidable(facts, acceleration_ftps2):
+        return STOP_SIGN_UNAVOIDABLE
+    if cross_gap_unsafe(facts, acceleration_ftps2):
+        return CROSS_GAP_UNSAFE
     return None
 
 
