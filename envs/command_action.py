@@ -17,9 +17,11 @@ class RobotCommandAction(ActionType):
     ``act()`` never raises for an inappropriate command: it filters it (``last_filter``) and executes
     the rest. It raises ValueError only for an index outside the action space (a caller bug).
     With ``shield`` the filter also refuses an acceleration after which a rear-end collision or a
-    red-light violation can no longer be avoided (``envs.command_filter.shield_command``); left out,
-    ``shield`` and ``shield_leader_braking_ftps2`` are the env's ``filter.*`` keys, so a task's own
-    action type (a subclass built with the first four arguments) obeys them too.
+    red-light violation can no longer be avoided (``envs.command_filter.shield_command``), with
+    ``shield_stop_signs`` also a stop-sign violation or a start into a stop sign's junction without a
+    cross gap; left out, ``shield``, ``shield_leader_braking_ftps2`` and ``shield_stop_signs`` are the
+    env's ``filter.*`` keys, so a task's own action type (a subclass built with the first four
+    arguments) obeys them too.
     """
 
     def __init__(
@@ -30,6 +32,7 @@ class RobotCommandAction(ActionType):
         lateral_penalty: float,
         shield: bool | None = None,
         shield_leader_braking_ftps2: float | None = None,
+        shield_stop_signs: bool | None = None,
     ) -> None:
         super().__init__(env)
         self.lateral = lateral
@@ -38,6 +41,9 @@ class RobotCommandAction(ActionType):
         if shield_leader_braking_ftps2 is None:
             shield_leader_braking_ftps2 = getattr(options, "shield_leader_braking_ftps2", 0.0)
         self.shield_leader_braking_ftps2 = float(shield_leader_braking_ftps2)
+        if shield_stop_signs is None:
+            shield_stop_signs = getattr(options, "shield_stop_signs", False)
+        self.shield_stop_signs = bool(shield_stop_signs)
         self.longitudinal_penalty = float(longitudinal_penalty)
         self.lateral_penalty = float(lateral_penalty)
         self.last_filter = FilterResult(0.0, "keep")
@@ -67,7 +73,7 @@ class RobotCommandAction(ActionType):
         return result
 
     def shield_facts(self) -> ShieldFacts:
-        """The robot's leader in its lane and, on a street, the next signal ahead, for the shield."""
+        """The robot's leader in its lane and, on a street, the next signal (or stop sign) ahead, for the shield."""
         robot = self.controlled_vehicle
         road = robot.road
         front_ft = (float(robot.position[0]) + robot.LENGTH / 2) * FT_PER_M
@@ -77,8 +83,12 @@ class RobotCommandAction(ActionType):
             leader_gap = (float(leader.position[0]) - leader.LENGTH / 2) * FT_PER_M - front_ft
             leader_speed = float(leader.speed) * FT_PER_M
         line, state, yellow_left = self._signal_ahead(road, front_ft)
+        speed_ftps = float(robot.speed) * FT_PER_M
+        sign_ft, stopped, gap_enough = None, False, True
+        if self.shield_stop_signs:
+            sign_ft, stopped, gap_enough = self._stop_sign_ahead(road, front_ft, speed_ftps, robot.LENGTH * FT_PER_M)
         return ShieldFacts(
-            speed_ftps=float(robot.speed) * FT_PER_M,
+            speed_ftps=speed_ftps,
             top_speed_ftps=float(robot.top_speed) * FT_PER_M,
             interval_s=1.0 / float(self.env.settings.policy_frequency),
             leader_gap_ft=leader_gap,
@@ -87,6 +97,9 @@ class RobotCommandAction(ActionType):
             stop_line_ft=line,
             light_state=state,
             yellow_left_s=yellow_left,
+            stop_sign_ft=sign_ft,
+            stop_sign_stopped=stopped,
+            cross_gap_enough=gap_enough,
         )
 
     @staticmethod
@@ -98,6 +111,20 @@ class RobotCommandAction(ActionType):
             return None, None, 0.0
         state, since = line.light(road.time_s)
         return line.line_ft - front_ft, state, max(line.yellow_s - since, 0.0) if state == "yellow" else 0.0
+
+    @staticmethod
+    def _stop_sign_ahead(road, front_ft: float, speed_ftps: float, length_ft: float) -> tuple[float | None, bool, bool]:
+        """(ft from the front to the next stop sign's line, its stop recorded, the cross gap enough); (None,
+        False, True) when the next stop line is not a stop sign or off streets. The gap is the street's own
+        test (``CrossTraffic.gap_enough``, as the zombies and the expert use); always enough without cross traffic."""
+        street = getattr(road, "street", None)
+        line = None if street is None else street.next_stop_line(front_ft)
+        if line is None or line.kind != "stop_sign":
+            return None, False, True
+        stopped = line.index in road.rules.stopped_at
+        cross = getattr(road, "cross", None)
+        enough = cross is None or not stopped or cross.gap_enough(line, front_ft, speed_ftps, length_ft)
+        return line.line_ft - front_ft, stopped, enough
 
     def act(self, action) -> None:
         result = self.check(*decode_command(action, lateral=self.lateral))

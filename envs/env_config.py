@@ -208,6 +208,21 @@ class FilterConfig(StrictModel):
         "to a stop at this rate (RSS's longitudinal rule, Shalev-Shwartz et al. 2017; highway-env's zombies brake "
         "at up to IDMVehicle.ACC_MAX, 6 m/s^2 = 19.7 ft/s^2). Chosen here",
     )
+    shield_stop_signs: StrictBool = Field(
+        False,
+        description="with shield: true, also refuse on the streets an acceleration after which the front can no "
+        "longer stop before a stop sign's line at -20 ft/s^2 while its stop is not recorded (stop_sign_unavoidable), "
+        "and, once stopped, one that moves the front over the line or leaves no stop before it while the cross gap "
+        "is not enough (cross_gap_unsafe; CrossTraffic.gap_enough, the zombies' and the expert's test). The "
+        "shield's rule (paper section 2) applied to envs/street/rules.py's stop signs, chosen here; off: results "
+        "made with shield: true stay as they were",
+    )
+
+    @model_validator(mode="after")
+    def _stop_signs_need_the_shield(self) -> FilterConfig:
+        if self.shield_stop_signs and not self.shield:
+            raise ConfigError(key="shield_stop_signs", message="needs 'filter.shield: true'")
+        return self
 
 
 class PharosConfig(StrictModel):

@@ -108,6 +108,7 @@ class PharosEnv(AbstractEnv):
             s.lateral_filter_reward,
             shield=s.filter.shield,
             shield_leader_braking_ftps2=s.filter.shield_leader_braking_ftps2,
+            shield_stop_signs=s.filter.shield_stop_signs,
         )
         self.observation_space = self.observation_type.space()
         self.action_space = self.action_type.space()
