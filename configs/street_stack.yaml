@@ -2,13 +2,18 @@
 # pharos-street-v1 with cross traffic. Four Icarus modules on the longitudinal channel, each on a few
 # percepts with its own reward and applicability condition:
 #   stop_line      applies on yellow or red while a stop at 20 ft/s^2 is still possible; no progress term
-#   stop_sign      applies from 150 ft before a stop sign until the robot has cleared its junction;
-#                  reads stopped_at_sign (opt-in percept: not yet stopped / stopped / in the junction with
-#                  or without the cross gap), so a stop already made and a gap not taken are states
+#   stop_sign      applies from 150 ft before a stop sign, and inside its junction while the cross gap
+#                  is not enough to clear it; reads stopped_at_sign (opt-in percept: not yet stopped /
+#                  stopped / in the junction without the gap), so a stop already made is a state and a
+#                  gap not taken is paid for where it was taken
 #   car_following  applies when closing on a leader
 #   acceleration   always (free driving)
-# Arbitration: most_cautious (the lowest applicable acceleration runs), every applicable module learns
-# from the command that ran. Learner settings: initial Q -1, untried commands avoided, counts model.
+# Arbitration: most_cautious (the lowest applicable acceleration runs); every applicable module learns
+# from the command that ran. Learner settings: counts world model; initial Q -1 with untried commands
+# avoided in the three safety modules; in free driving an optimistic initial Q of 5 (above the most a
+# state is worth there, 0.01 x 22 ft / (1 - 0.95) = 4.4) with untried commands taken at that value, so
+# it tries accelerating where the command that ran was only ever a stop (Sutton & Barto 2018, 2.6).
+# Each choice, with the pilot that led to it: docs/results/street_learners.md.
 #   icarus train configs/street_stack.yaml
 name: street_stack
 env:
@@ -56,7 +61,7 @@ agent:
       applicability:
         any:
           - all: [{percept: stop_line_kind, in: [2]}, {percept: distance_to_stop_line, below: 150.0}]
-          - {percept: stopped_at_sign, in: [3, 4]}
+          - {percept: stopped_at_sign, in: [4]}
       reward: *stop_reward
       terminal_on_exit: true
       learner: *learner
@@ -79,7 +84,7 @@ agent:
       percepts: [speed, gap_ahead]
       applicability: always
       reward: *drive_reward
-      learner: *learner
+      learner: {alpha: 0.5, initial_q: 5.0, untried_actions: value, model: counts}
 budget: {timesteps: 30000}
 seed: 0
 evaluation: {interval: 1000, episodes: 1}

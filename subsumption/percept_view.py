@@ -24,7 +24,12 @@ from envs.street.config_v1 import V1_OPT_IN_PERCEPT_DESCRIPTIONS, V1_PERCEPT_DES
 #: command channel -> the commands of that channel, in action-index order
 CHANNEL_COMMANDS: dict[str, tuple] = {"longitudinal": ACCELERATIONS_FTPS2, "lateral": LANE_CHANGES}
 CHANNELS: tuple[str, ...] = tuple(CHANNEL_COMMANDS)
-KNOWN_PERCEPTS: tuple[str, ...] = (*PERCEPT_DESCRIPTIONS, *STREET_PERCEPT_DESCRIPTIONS, *V1_PERCEPT_DESCRIPTIONS, *V1_OPT_IN_PERCEPT_DESCRIPTIONS)
+KNOWN_PERCEPTS: tuple[str, ...] = (
+    *PERCEPT_DESCRIPTIONS,
+    *STREET_PERCEPT_DESCRIPTIONS,
+    *V1_PERCEPT_DESCRIPTIONS,
+    *V1_OPT_IN_PERCEPT_DESCRIPTIONS,
+)
 
 
 def check_percept_name(name: str) -> None:

@@ -90,7 +90,8 @@ class StreetV1Percepts(StreetPercepts):
         elif in_range:
             enough = road.cross.gap_enough(line, front, speed, robot.LENGTH * FT_PER_M)
             values["cross_gap_enough"] = 2.0 if enough else 1.0
-            values["stopped_at_sign"] = 2.0 if line.index in road.rules.stopped_at else 1.0
+            if values["stopped_at_sign"] == 0.0:  # inside a stop sign's junction, the junction comes first
+                values["stopped_at_sign"] = 2.0 if line.index in road.rules.stopped_at else 1.0
         sign = next(((at, limit) for at, limit in street.speed_signs_ft if at > x), None)
         sign_in_range = sign is not None and sign[0] - front <= r
         values["distance_to_speed_sign"] = max(sign[0] - front, 0.0) if sign_in_range else r
@@ -99,8 +100,8 @@ class StreetV1Percepts(StreetPercepts):
 
 
 def _stop_sign_junction(road, front_ft: float, speed_ftps: float, length_ft: float) -> float:
-    """``stopped_at_sign`` when no stop sign is ahead in range: inside a stop sign's junction 3 if the
-    cross gap lets the robot clear it, 4 if not; else 0."""
+    """``stopped_at_sign`` inside a stop sign's junction (whatever is ahead): 3 if the cross gap lets the
+    robot clear it, 4 if not; else 0 (then the stop sign ahead, if any, sets it)."""
     line = road.street.previous_stop_line(front_ft)
     if line is None or line.kind != "stop_sign" or front_ft - length_ft >= line.end_ft:
         return 0.0

@@ -13,6 +13,7 @@ from envs.street.config_v1 import STREET_V1_PRESETS, StreetV1Config, ite_all_red
 from envs.street.cross_traffic import CROSS_REACH_M, CrossVehicle, cross_light
 from envs.street.road import StopLine
 from icarus.interface import default_discretizer_of
+from icarus_common.errors import ConfigError
 
 HALF_CAR_FT = 2.5 / 0.3048
 RED_FROM_THE_START = {"type": "signal", "green_s": 1, "yellow_s": 1, "red_s": 100, "offset_s": 2}
@@ -323,3 +324,54 @@ def test_segments_are_parsed_once_per_config_not_per_reset(env_id, monkeypatch):
     blocks = sum(1 for s in info["street"] if s["type"] != "straight")
     assert calls["generate"] == 0  # the preset's spec, validated with the config
     assert calls["parse"] in (blocks, blocks + 1)  # each drawn block once (+ one that did not fit); straights typed
+
+
+STOPPED_AT_SIGN_PERCEPTS = ["speed", "gap_ahead", "distance_to_stop_line", "cross_gap_enough", "stopped_at_sign"]
+
+
+def _stop_sign_street():
+    env = make(
+        [{"type": "straight", "length_ft": 100}, {"type": "stop_sign"}],
+        cross_traffic={"flow_vph": 100},
+        percepts=STOPPED_AT_SIGN_PERCEPTS,
+    )
+    return env, STOPPED_AT_SIGN_PERCEPTS
+
+
+def _stopped_at_sign(result) -> tuple[float, float]:
+    values = dict(zip(STOPPED_AT_SIGN_PERCEPTS, result[0].tolist()))
+    return values["stopped_at_sign"], values["distance_to_stop_line"]
+
+
+def test_stopped_at_sign_follows_the_stop_and_the_junction():
+    env, _ = _stop_sign_street()
+    _standing_cross_car(env)
+    for lane in env.unwrapped.road.cross.active[1]:
+        lane.vehicles.clear()  # no cross car at all: the gap is always enough
+    # +20 twice (20 ft/s at x = 10 ft), then 2.5 s at 20 ft/s: the front is 100 - 60 - 8.2 = 31.8 ft from
+    # the line, outside the 30-ft stop zone, and moving: not stopped yet.
+    drive(env, 20, 20, 0, 0, 0, 0)
+    assert _stopped_at_sign(drive(env, 0)) == (1.0, pytest.approx(31.8, abs=0.05))
+    assert _stopped_at_sign(drive(env, -20)) == (1.0, pytest.approx(24.3, abs=0.05))  # 10 ft/s in the zone
+    assert _stopped_at_sign(drive(env, -20)) == (2.0, pytest.approx(21.8, abs=0.05))  # stopped in the zone
+    assert _stopped_at_sign(drive(env, 20, 20)) == (2.0, pytest.approx(11.8, abs=0.05))  # still before the line
+    # The front crosses the line (x = 92.5 + 8.2 > 100): inside the junction (to 140 ft), the gap enough.
+    assert _stopped_at_sign(drive(env, 20))[0] == 3.0
+    drive(env, 20)  # x = 110 ft: the rear at 110 + 8.2 - 16.4 = 101.8 ft, inside
+    assert _stopped_at_sign(drive(env, 20))[0] == 3.0  # rear at 124.3 ft
+    assert _stopped_at_sign(drive(env, 20))[0] == 0.0  # rear at 151.8 ft, past 140: out, no stop sign ahead
+
+
+def test_stopped_at_sign_is_4_inside_the_junction_without_the_cross_gap():
+    env, _ = _stop_sign_street()
+    drive(env, 20, 20, 0, 0, 0, 0, 0, -20, -20)
+    _standing_cross_car(env)
+    assert _stopped_at_sign(drive(env, 20, 20)) == (2.0, pytest.approx(11.8, abs=0.05))
+    assert _stopped_at_sign(drive(env, 20))[0] == 4.0  # a car stands in the junction the robot entered
+
+
+def test_stopped_at_sign_is_opt_in():
+    for preset in STREET_V1_PRESETS:
+        assert "stopped_at_sign" not in StreetV1Config(road={"preset": preset}).percept_names()
+    with pytest.raises(ConfigError, match="'stopped_at_sign' needs a stop_sign on the road, and this road has none"):
+        make([STRAIGHT], percepts=["speed", "gap_ahead", "stopped_at_sign"])
