@@ -210,7 +210,7 @@ class Icarus(SB3Surface):
             observation_space,
             action_space,
             percept_names=percept_names,
-            discretizer=settings.discretizer or default_discretizer,
+            discretizer=settings.agent_kwargs()["discretizer"] or default_discretizer,
         )
         agent = cls.__new__(cls)
         agent._setup(interface, settings, check_seed(seed))

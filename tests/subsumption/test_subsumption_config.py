@@ -55,6 +55,22 @@ def test_the_shipped_stack_is_the_default_stack_and_the_variant_differs_only_in_
     assert used == set(mono.agent_config.discretizer)
 
 
+def test_uniform_bins_in_the_stack_discretizer_reach_the_module_as_their_edges(tmp_path):
+    # {low, high, bins} in the shared discretizer (configs/accel.yaml's speed bins): 4 bins of 2.5 ft/s here.
+    path = tmp_path / "stack.yaml"
+    path.write_text(
+        EXPERIMENT.format(env="pharos-accel-v0", layers=ACCELERATION).replace(
+            "  layers:\n",
+            "  discretizer: {speed: {low: -1.25, high: 8.75, bins: 4}, gap_ahead: [0, 25, 501]}\n  layers:\n",
+        )
+    )
+    config = load_experiment_config(path)
+    stack = SubsumptionStack(gym.make("pharos-accel-v0"), config.agent_config, seed=0)
+    interface = stack.module("acceleration").learner.interface
+    assert interface.discretizer.to_spec() == {"speed": [-1.25, 1.25, 3.75, 6.25, 8.75], "gap_ahead": [0.0, 25.0, 501.0]}
+    assert interface.state(np.array([5.0, 30.0], dtype=np.float32)) == 2 * 2 + 1  # speed bin 2, gap bin 1
+
+
 def test_resolved_config_reloads_to_the_same_stack(tmp_path):
     config = load_experiment_config(CONFIGS / "multilane_subsumption.yaml")
     path = tmp_path / "resolved.yaml"
