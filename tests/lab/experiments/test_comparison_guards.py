@@ -35,9 +35,11 @@ methods:
 COMMITTED = {
     "compare_accel": "configs/compare_accel.yaml",
     "compare_accel_v1": "configs/compare_accel_v1.yaml",
+    "compare_accel_v1_learners": "configs/compare_accel_v1_learners.yaml",
     "compare_accel_tuned": "configs/tuned/compare_accel_tuned.yaml",
     "compare_multilane": "configs/compare_multilane.yaml",
     "compare_multilane_v1": "configs/compare_multilane_v1.yaml",
+    "compare_multilane_v1_learners": "configs/compare_multilane_v1_learners.yaml",
     "compare_street": "configs/compare_street.yaml",
     "active_perception": "configs/compare_active_perception.yaml",
     "active_perception_street": "configs/compare_active_perception_street.yaml",
