@@ -100,6 +100,8 @@ class Icarus(SB3Surface):
     :param initial_q: the value every Q(x, a) starts at (Figure 1 step 1: 0)
     :param untried_actions: ``"value"`` (never-tried actions compete with their Q, the paper's) or
         ``"avoid"`` (a greedy tie between tried and never-tried actions goes to the tried ones)
+    :param pessimism: the greedy choice maximises Q(x, a) - pessimism / sqrt(n), n the real tries of
+        (x, a) (at least 1); 0, the paper's plain argmax
     :param learning_rate_schedule: ``"constant"`` (alpha, the paper's) or ``"one_over_n"``
         (max(alpha, 1/n), n the pair's real tries)
     :param discretizer: percept name -> bin edges or ``{low, high, bins}``, for ``Box`` observations;
@@ -131,6 +133,7 @@ class Icarus(SB3Surface):
         bias_from_past_experience: bool = DEFAULTS.bias_from_past_experience,
         initial_q: float = DEFAULTS.initial_q,
         untried_actions: str = DEFAULTS.untried_actions,
+        pessimism: float = DEFAULTS.pessimism,
         learning_rate_schedule: str = DEFAULTS.learning_rate_schedule,
         discretizer: Mapping[str, BinSpec] | None = DEFAULTS.discretizer,
         seed: int | None = None,
@@ -150,6 +153,7 @@ class Icarus(SB3Surface):
                 bias_from_past_experience=bias_from_past_experience,
                 initial_q=initial_q,
                 untried_actions=untried_actions,
+                pessimism=pessimism,
                 learning_rate_schedule=learning_rate_schedule,
                 discretizer=discretizer,
                 **self._more_hyperparameters,
@@ -258,6 +262,7 @@ class Icarus(SB3Surface):
         self.bias_from_past_experience = settings.bias_from_past_experience
         self.initial_q = settings.initial_q
         self.untried_actions = settings.untried_actions
+        self.pessimism = settings.pessimism
         self.learning_rate_schedule = settings.learning_rate_schedule
         self.seed = seed
 
@@ -300,6 +305,7 @@ class Icarus(SB3Surface):
             epsilon=self.epsilon,
             bias_from_past_experience=self.bias_from_past_experience,
             avoid_untried=self.untried_actions == "avoid",
+            pessimism=self.pessimism,
         )
         #: Q updates made, direct and planning
         self.num_updates = 0

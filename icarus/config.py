@@ -150,6 +150,15 @@ class IcarusConfig(StrictModel):
         "(when the best value is shared by tried and never-tried actions, only the tried ones are candidates; "
         "exploration still draws from all). value: the paper's Figure 1; avoid: chosen here",
     )
+    pessimism: Real = Field(
+        0.0,
+        ge=0.0,
+        le=MAX_INITIAL_Q,
+        description="the greedy choice maximises Q(x, a) - pessimism / sqrt(n), n the real tries of (x, a) (at "
+        "least 1), so a command tried once must beat a well-tried one by more than the penalty (a lower "
+        "confidence bound, as pessimistic offline RL does: Jin, Yang & Wang 2021); planning's targets keep max Q. "
+        "0: the paper's plain argmax; chosen here",
+    )
     learning_rate_schedule: Literal[LEARNING_RATE_SCHEDULES] = Field(
         "constant",
         description="constant (alpha for every update; the paper's Figure 1) or one_over_n (max(alpha, 1/n) for "

@@ -21,6 +21,11 @@ bias) is shared by tried and never-tried actions, only the tried ones are candid
 never-tried action is chosen greedily only when it alone holds the best value or when no action of
 that state has been tried. Exploration still draws from all actions, so everything still gets tried.
 
+**Pessimism** (``pessimism`` c > 0): the greedy choice maximises Q(x, a) - c / sqrt(n(x, a)), n the
+real tries of the pair (at least 1), instead of Q(x, a): a command tried once is trusted less than
+one tried often (a lower confidence bound). Ties and the ``avoid`` rule apply to these scores; the
+learner's targets still take max Q.
+
 **Allowed actions**: an agent may withhold actions in a state (``allowed``, from
 :meth:`icarus.agent.Icarus.allowed_actions`; ActiveIcarus withholds driving in an aliased state);
 then both the greedy choice and exploration are over the allowed actions only.
@@ -48,6 +53,7 @@ class EpsilonGreedyPolicy:
     :param epsilon: probability of a uniformly random action
     :param bias_from_past_experience: whether unknown states borrow the previous state's best action
     :param avoid_untried: whether a greedy tie between tried and never-tried actions goes to the tried ones
+    :param pessimism: c of the greedy score Q(x, a) - c / sqrt(max(n(x, a), 1)); 0: Q itself
     """
 
     def __init__(
@@ -58,12 +64,14 @@ class EpsilonGreedyPolicy:
         epsilon: float,
         bias_from_past_experience: bool,
         avoid_untried: bool,
+        pessimism: float = 0.0,
     ) -> None:
         self.q_table = q_table
         self.model = model
         self.epsilon = epsilon
         self.bias_from_past_experience = bias_from_past_experience
         self.avoid_untried = avoid_untried
+        self.pessimism = float(pessimism)
 
     def greedy_state(self, state: int, previous: int | None) -> int:
         """The state whose Q-values the greedy choice maximises: ``state``, or ``previous`` (bias)."""
@@ -81,6 +89,10 @@ class EpsilonGreedyPolicy:
         tried ones among them when there are any."""
         greedy = self.greedy_state(state, previous)
         row = self.q_table.row(greedy)
+        if self.pessimism > 0.0:
+            start, n = greedy * self.q_table.n_actions, self.q_table.n_actions
+            tries = self.model.count[start : start + n]
+            row = [q - self.pessimism / max(int(t), 1) ** 0.5 for q, t in zip(row, tries)]
         if allowed is None:
             best = max(row)
             ties = [action for action, value in enumerate(row) if value == best]

@@ -16,6 +16,7 @@ from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback
 
 from icarus import Icarus
+from icarus_common.errors import ConfigError
 from icarus.save_file import read_agent_file, write_agent_file
 
 
@@ -334,3 +335,28 @@ def test_a_file_saved_before_the_settings_loads_with_the_old_behaviour(tmp_path)
     assert [old.world_model.count[k] for k in tried] == [1] * len(tried)  # one try per tried pair
     assert old.q_table.values == agent.q_table.values
     assert [old.predict(0)[0] for _ in range(50)] == [agent.predict(0)[0] for _ in range(50)]
+
+
+def test_pessimism_prefers_a_well_tried_command_over_a_lucky_single_try():
+    # Terminal steps with alpha 1: Q(0, 0) = -0.075 after 1 try; Q(0, 1) = -0.084 after 24 tries.
+    # Plain argmax takes action 0. With pessimism 0.1 the scores are -0.075 - 0.1 / 1 = -0.175 and
+    # -0.084 - 0.1 / sqrt(24) = -0.1044: action 1. Action 2, never tried at -1, scores -1 - 0.1 = -1.1.
+    def agent(**kwargs):
+        a = Icarus(Spaces(2, 3), epsilon=0.0, alpha=1.0, seed=0, **kwargs)
+        a.observe(0, 0, -0.075, 1, True, False)
+        for _ in range(24):
+            a.observe(0, 1, -0.084, 1, True, False)
+        a.q_table.values[2] = -1.0  # action 2 untried at -1, as initial_q -1 would leave it
+        return a
+
+    assert agent().policy.greedy_actions(0) == [0]
+    pessimistic = agent(pessimism=0.1)
+    assert pessimistic.policy.greedy_actions(0) == [1]
+    assert pessimistic.predict(0, deterministic=True)[0] == 1
+    assert pessimistic.q_table.row(0) == pytest.approx([-0.075, -0.084, -1.0])  # the values are not changed
+    assert agent(pessimism=0.1, untried_actions="avoid").policy.greedy_actions(0) == [1]
+
+
+def test_pessimism_must_be_a_non_negative_number():
+    with pytest.raises(ConfigError, match=r"^pessimism must be in \[0, 1000000000\], got -0.1$"):
+        Icarus(Spaces(2, 3), pessimism=-0.1)
