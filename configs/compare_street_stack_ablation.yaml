@@ -59,6 +59,9 @@ methods:
   stop_sign_through_every_junction:
     experiment: street_stack.yaml
     set: ["agent.layers.1.applicability={any: [{all: [{percept: stop_line_kind, in: [2]}, {percept: distance_to_stop_line, below: 150.0}]}, {percept: stopped_at_sign, in: [3, 4]}]}"]
+  stop_sign_not_in_junctions:
+    experiment: street_stack.yaml
+    set: ["agent.layers.1.applicability={any: [{all: [{percept: stop_line_kind, in: [2]}, {percept: distance_to_stop_line, below: 150.0}]}]}"]
   pessimistic_free_driving:
     experiment: street_stack.yaml
     set: [agent.layers.3.learner.initial_q=-1.0, agent.layers.3.learner.untried_actions=avoid]

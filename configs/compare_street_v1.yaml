@@ -39,6 +39,8 @@ methods:                          # the slow SB3 runs first: they start first on
       config: {<<: *env, filter: {shield: true, shield_stop_signs: true}}
   street_stack_v1:
     experiment: street_stack_v1.yaml
+  street_stack_untried_value:     # chosen after the ablation (seeds 0-4): seeds 5-9 are new to it
+    experiment: street_stack_untried_value.yaml
   icarus_monolithic:
     experiment: icarus_street_v1.yaml
     env:

@@ -66,6 +66,7 @@ class StreetV1Percepts(StreetPercepts):
         for i, name in enumerate(self.names):
             if name in bounds:
                 self.low[i], self.high[i] = bounds[name]
+        self._stopped_at_sign = "stopped_at_sign" in self.names  # opt-in: no junction test on a step without it
 
     def values(self) -> dict[str, float]:
         values = super().values()
@@ -82,7 +83,9 @@ class StreetV1Percepts(StreetPercepts):
         values["stopping_margin_ft"] = margin
         values["light_time_left_s"] = 0.0
         values["cross_gap_enough"] = 0.0
-        values["stopped_at_sign"] = _stop_sign_junction(road, front, speed, robot.LENGTH * FT_PER_M)
+        values["stopped_at_sign"] = 0.0
+        if self._stopped_at_sign:
+            values["stopped_at_sign"] = _stop_sign_junction(road, front, speed, robot.LENGTH * FT_PER_M)
         if in_range and line.kind == "signal":
             state, since = line.light(road.time_s)
             if state == "yellow":

@@ -41,6 +41,11 @@ COMMITTED = {
     "compare_multilane_v1": "configs/compare_multilane_v1.yaml",
     "compare_multilane_v1_learners": "configs/compare_multilane_v1_learners.yaml",
     "compare_street": "configs/compare_street.yaml",
+    "compare_street_v1": "configs/compare_street_v1.yaml",
+    "compare_street_v1_intersection_no_traffic": "configs/compare_street_v1_intersection_no_traffic.yaml",
+    "compare_street_v1_closely_spaced": "configs/compare_street_v1_closely_spaced.yaml",
+    "street_stack_ablation": "configs/compare_street_stack_ablation.yaml",
+    "learners_pilot/street_stack_pessimism": "configs/learners_pilot/compare_street_stack_pessimism.yaml",
     "active_perception": "configs/compare_active_perception.yaml",
     "active_perception_street": "configs/compare_active_perception_street.yaml",
 }
