@@ -16,8 +16,8 @@ from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback
 
 from icarus import Icarus
-from icarus_common.errors import ConfigError
 from icarus.save_file import read_agent_file, write_agent_file
+from icarus_common.errors import ConfigError
 
 
 class Chain(gym.Env):
