@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from icarus_common.atomic import atomic_write_csv, atomic_write_text
-from icarus_common.errors import UserError
+from icarus_common.errors import ConfigError, UserError
 from lab.run.backends import run_jobs
 from lab.run.run_folder import RunFolder, check_folder_path
 
@@ -199,12 +199,20 @@ def _kept_results(jobs: list[Job], out: Path, what: str) -> tuple[dict[int, JobR
 
 
 def _same_settings(run: RunFolder, job: Job) -> bool:
+    """Whether a run folder was made with the job's settings: both validated, so a key added since
+    the run (with its default) does not count as a change."""
     import yaml
 
     from lab.run.experiment import validate_experiment
 
     data = yaml.safe_load(run.config.read_text(encoding="utf-8"))
-    return data == yaml.safe_load(validate_experiment(job.experiment, check_env=False).to_yaml())
+    wanted = yaml.safe_load(validate_experiment(job.experiment, check_env=False).to_yaml())
+    if data == wanted:
+        return True
+    try:
+        return yaml.safe_load(validate_experiment(data, check_env=False).to_yaml()) == wanted
+    except ConfigError:  # a run from settings this version no longer accepts
+        return False
 
 
 def run_sweep(

@@ -212,3 +212,47 @@ def test_a_smaller_sweep_into_a_larger_ones_folder_keeps_the_other_records(tmp_p
         (r["group"], r["seed"]) for r in _recorded(clean)
     )  # the seed-2 runs stay recorded
     assert {row["seed"] for row in _rows(out)} == {"0", "1"}
+
+
+def _drop_key(config: Path, key: str) -> None:
+    """Remove ``key: ...`` from every mapping of a run's config.yaml, as a run made before the key existed."""
+    import yaml
+
+    def drop(node):
+        if isinstance(node, dict):
+            return {k: drop(v) for k, v in node.items() if k != key}
+        if isinstance(node, list):
+            return [drop(v) for v in node]
+        return node
+
+    config.write_text(yaml.safe_dump(drop(yaml.safe_load(config.read_text()))))
+
+
+def test_a_run_made_before_a_key_with_a_default_existed_is_still_resumed(tmp_path, clean, capsys):
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(clean, out)
+    config = out / "runs" / "icarus" / "seed_0" / "config.yaml"
+    _drop_key(config, "pessimism")
+    assert "pessimism" not in config.read_text()
+    assert main(["compare", str(_config(tmp_path)), "--out", str(out), "--no-progress"]) == 0
+    assert "6 of 6 runs already finished, 0 to run" in capsys.readouterr().err
+    assert (out / "table.md").read_text() == (clean / "table.md").read_text()
+
+
+def test_a_run_with_another_setting_is_refused(tmp_path, clean, capsys):
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(clean, out)
+    config = out / "runs" / "icarus" / "seed_0" / "config.yaml"
+    text = config.read_text()
+    assert "alpha: 0.5" in text
+    config.write_text(text.replace("alpha: 0.5", "alpha: 0.3", 1))
+    assert main(["compare", str(_config(tmp_path)), "--out", str(out), "--no-progress"]) == 2
+    line = capsys.readouterr().err.splitlines()[-1]
+    assert line == (
+        f"icarus: error: {out} holds another comparison: {config} has other settings than icarus seed 0 here; "
+        "choose another --out"
+    )
