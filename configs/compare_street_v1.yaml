@@ -25,6 +25,7 @@ tolerance: 0.05
 workers: 2
 ratios:                           # steps to good driving: the first method's mean over the second's
   - [dqn_tuned, street_stack]
+  - [dqn_tuned, street_stack_untried_value]
 methods:                          # the slow SB3 runs first: they start first on the 2 workers
   dqn_tuned:
     experiment: tuned/dqn_street_v1.yaml
